@@ -1,0 +1,131 @@
+# Test-case tractor: a ~12 t, 167 kW row-crop tractor with an input-coupled power-split CVT.
+# Every value is tagged:  [given] = from the reference study's published main data;
+# [sourced] = public figure (manufacturer/standard/handbook); [derived] = computed from others;
+# [assumed] = engineering estimate, to be replaced when better data exists;
+# [design] = a choice this project made to complete the model (explained in the comment).
+# Units are in every key name and are converted to SI once, when the file is loaded.
+# Relative file names are resolved against the directory of this file.
+
+vehicle:
+  mass_kg: 11918                 # [given] includes the 1064 kg base front ballast
+  front_ballast_kg: 1064         # [given] base setting; the study also uses 1500 and 2000 kg (set this key for a ballast study)
+  base_front_ballast_kg: 1064    # [given] the ballast already included in mass_kg and static_load_front_fraction
+  front_ballast_ahead_of_front_axle_m: 1.0   # [assumed]
+  rear_ballast_kg: 500           # [assumed] pull is applied at its centre of gravity
+  rear_ballast_behind_rear_axle_m: 1.3       # [assumed]
+  rear_ballast_height_m: 0.7                 # [assumed]
+  wheelbase_m: 2.884             # [assumed] long-wheelbase T7 (standard wheelbase 2.789 m [sourced])
+  track_width_front_m: 1.95      # [assumed]
+  track_width_rear_m: 1.95       # [assumed]
+  static_load_front_fraction: 0.42           # [assumed] with the base ballast
+  cg_height_m: 1.0               # [assumed]
+  pitch_inertia_kgm2: 12000      # [assumed]
+  roll_inertia_kgm2: 5500        # [assumed]
+  yaw_inertia_kgm2: 14000        # [assumed]
+  cabin_mass_kg: 900             # [assumed]
+  cabin_cg_above_rear_axle_m: 1.3            # [assumed]
+  pull_angle_deg: 15             # [assumed] line of pull below horizontal, mounted plough (3-D body only)
+  slope_deg: 0.0                 # [design] road gradient, positive uphill; the plough test is on the level
+
+engine:                          # FPT 6.7 L class, 6 cyl, bore 104 mm, stroke 132 mm [sourced]
+  power_max_kw: 167              # [given]
+  rated_speed_rpm: 1800          # [given]
+  displacement_l: 6.728          # [sourced]
+  full_load_torque:              # [derived] 886 N·m at 1800 rpm from 167 kW; shape [assumed]
+    speed_rpm: [800, 1000, 1200, 1400, 1600, 1800, 1900, 2000, 2100]
+    torque_nm: [650, 870, 1010, 1040, 990, 886, 830, 760, 680]
+  motoring_torque_fraction: 0.25 # [given] T_m = -0.25 T_M
+  min_speed_rpm: 800             # [assumed]
+  max_speed_rpm: 2100            # [assumed]
+  inertia_kgm2: 2.5              # [assumed] crank + flywheel + damper
+  governor_static_gain_s_per_rad: 0.032      # [assumed] G1: about 2050 rpm at light load
+  governor_dynamic_gain_per_s: 10.0          # [assumed] G2
+  fuel_map_file: fuel_map_6p7l_assumed.csv   # [assumed] Willans-type map, best ~202 g/kWh
+  fuel_density_kg_per_l: 0.835   # [sourced] diesel, EN 590 range 0.820-0.845
+
+transmission:                    # input-coupled power split, 4 forward + 2 reverse ranges
+  forward_range_end_speeds_kmh: [8, 16, 29, 50]   # [assumed] theoretical speed at rated engine speed at the end of F1..F4
+  reverse_r1_end_speed_kmh: 8    # [design] R1 on the carrier with a reverse idler; R2 (ring 2) follows synchronously
+  pump_max_displacement_cc: 85   # [assumed] per revolution
+  motor_displacement_cc: 85      # [assumed] per revolution
+  hydro_unit_efficiency_at_nominal:  # [assumed] typical axial-piston units, at max displacement and nominal speed
+    volumetric: 0.97
+    hydromechanical: 0.90
+    nominal_pressure_bar: 400
+    nominal_speed_rpm: 2340      # [design] pump speed at rated engine speed (1800 rpm x pump_gear_ratio)
+    coulomb_share_of_torque_loss: 0.75   # [assumed] rest is viscous (proportional to speed), Wilson-type loss model
+  pump_gear_ratio: 1.3           # [design] pump speed / engine speed (fixed input gear: input coupling)
+  motor_to_sun_ratio: 1.0        # [design] sun speed / motor speed (motor drives the sun shaft directly)
+  kinematic_displacement_limit: 0.95   # [design] |alpha_P| used by the ratio sweep; the rest covers leakage
+  planetary_stage1_ring_sun_ratio: 2.5 # [design] k1 = z_ring/z_sun of the input stage (ring R driven by the engine)
+  mesh_efficiency: 0.975         # [assumed] planetary + range gear meshes, applied to the output-member power
+  drag_torque_nm: 18.0           # [assumed] constant drag at the input shaft (bearings, seals, pump charge)
+  viscous_drag_nm_s_per_rad: 0.06      # [assumed] churning / viscous drag at the input shaft
+  inertia_at_input_kgm2: 0.4     # [assumed] transmission shafts and gears, referred to the engine shaft
+  final_drive_ratio_rear: 20.0   # [assumed] bevel x wheel-hub planetary, C shaft to rear wheel
+  final_drive_efficiency: 0.97   # [assumed] bevel + hub planetary
+  front_axle_lead: 0.02          # [assumed] front peripheral speed 2 % above rear in 4WD
+  full_load_driveline_efficiency_target: [0.80, 0.84]   # [given] at rated engine speed, best 6-12 km/h (checked by a test)
+
+tcu:                             # CVT controller (transmission control unit)
+  engine_droop_limit_rpm: 1700   # [assumed] below this engine speed the commanded ratio is reduced
+  droop_gain_per_s: 4.0          # [design] integrator gain of the droop limiter (per unit of relative speed error)
+  min_ratio_factor: 0.2          # [design] the droop limiter never cuts the ratio below this fraction
+  pump_rate_limit_per_s: 1.5     # [assumed] swash-plate actuator: full stroke (-1 to 1) in ~1.3 s
+  shift_hysteresis: 0.03         # [design] relative overshoot of the range end before a shift
+  shift_dwell_s: 1.0             # [design] minimum time in a range before the next shift (anti-hunting)
+
+tyres:
+  front:                         # 600/65 R28
+    section_width_m: 0.600       # [derived] from the size designation
+    section_height_m: 0.390      # [derived]
+    unloaded_diameter_m: 1.491   # [derived]
+    rolling_radius_m: 0.715      # [assumed]
+    wheel_mass_kg: 230           # [assumed]
+    wheel_inertia_kgm2: 68       # [derived] solid-disc estimate from a public tractor model
+    vertical_stiffness_n_per_m: 500000   # [assumed]
+    vertical_damping_ns_per_m: 5000      # [assumed]
+  rear:                          # 710/70 R38
+    section_width_m: 0.710       # [derived]
+    section_height_m: 0.497      # [derived]
+    unloaded_diameter_m: 1.959   # [derived]
+    rolling_radius_m: 0.940      # [assumed]
+    wheel_mass_kg: 380           # [assumed]
+    wheel_inertia_kgm2: 209      # [derived] as above
+    vertical_stiffness_n_per_m: 650000   # [assumed]
+    vertical_damping_ns_per_m: 6000      # [assumed]
+  simplified_pacejka:            # [assumed] start values before fitting to a 3-D run
+    bcd: 5.0
+    mu_s: 0.9
+    mu_f: 0.8
+    mu: 1.0
+    lambda_cx: 1.0
+    lambda_mux: 1.0
+    q_sy1: 0.05
+    q_sy3: 0.0
+    q_sy4: 0.0
+    v_ref_m_per_s: 10.0
+  brixius:                       # [given] coefficients of the reference model; ASABE D497 set: 0.88/0.1/7.5/0.04 gross, 1.0/0.5/0.04 resistance
+    gross_max: 0.88              # f_gross = gross_max (1 - e^(-mobility_rate B_N)) (1 - e^(-slip_rate i)) + gross_offset
+    mobility_rate: 0.08
+    slip_rate: 7.0
+    gross_offset: 0.03
+    resistance_mobility: 1.2     # f_r = resistance_mobility/B_N + resistance_slip i/sqrt(B_N) + resistance_offset
+    resistance_slip: 0.5
+    resistance_offset: 0.03
+  slip_definition: asae          # [design] 'asae': (r w - v)/|v| (MODEL.md 4); 'istvs': (r w - v)/(r w) driving, (v - r w)/v braking
+  slip_speed_regularisation_m_per_s: 0.3   # [design] |v| is replaced by sqrt(v^2 + v0^2) in the slip denominator
+
+soil:
+  cone_index_kpa: 2000           # [assumed] firm untilled field; sweep 600-3000 kPa is sensible
+  texture: fine                  # [assumed] ASABE D497 soil texture factor 1.0
+
+cycle:
+  file: plough_100_approx.csv    # [assumed] approximation; official profile not public
+  duration_s: 320                # [given]
+  peak_pull_kn: 85               # [given]
+  engine_speed_request_rpm: 1800 # [assumed] constant engine speed condition [given]
+  target_ground_speed_kmh: 7.0   # [assumed] theoretical (wheel) speed held by the TCU
+
+environment:
+  gravity_m_per_s2: 9.81         # [sourced] standard

@@ -1,0 +1,179 @@
+"""Build the physics objects of one tractor from validated SI parameters and variant names.
+
+The variant registry lives here: every subsystem has a documented set of variant names
+(grammar ``<family>.<variant>``); an unknown name raises ConfigError listing the valid ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from ..models.body import LongitudinalBody
+from ..models.cvt_controller import CvtController
+from ..models.driveline import Driveline
+from ..models.engine import DieselEngine
+from ..models.load import DrawbarCycle
+from ..models.transmission import FinalDrives, HydroUnit, PowerSplitCVT
+from ..models.tyre import Brixius, BrixiusContact, PacejkaContact, SimplifiedPacejka, TyreGeometry
+from .errors import ConfigError
+from .tables import load_cycle, load_fuel_map
+
+SUBSYSTEMS = ("engine", "tcu", "cvt", "body", "tyre_soil", "load")
+
+
+@dataclass
+class TractorModels:
+    """Every physics object of one tractor (no state of a run lives here except in
+    ``controller``, which :func:`new_controller` recreates per run)."""
+
+    params: dict
+    variants: dict
+    engine: DieselEngine
+    cvt: PowerSplitCVT
+    final_drives: FinalDrives
+    body: LongitudinalBody
+    contact: PacejkaContact | BrixiusContact
+    tyre_front: TyreGeometry
+    tyre_rear: TyreGeometry
+    cycle: DrawbarCycle
+    wheel_inertia_front_kgm2: float    # per axle (both wheels)
+    wheel_inertia_rear_kgm2: float
+    input_inertia_kgm2: float          # engine + transmission at the engine shaft
+
+    @property
+    def driveline(self) -> Driveline:
+        return Driveline(self.cvt, self.final_drives, self.tyre_front.rolling_radius_m,
+                         self.tyre_rear.rolling_radius_m, self.input_inertia_kgm2,
+                         self.wheel_inertia_front_kgm2, self.wheel_inertia_rear_kgm2)
+
+    def new_controller(self) -> CvtController:
+        """A fresh TCU for a run (the controller carries state)."""
+        p = self.params
+        tcu, cyc = p["tcu"], p["cycle"]
+        return CvtController(
+            self.cvt, target_speed_m_s=cyc["target_ground_speed_m_s"],
+            engine_speed_request_rad_s=cyc["engine_speed_request_rad_s"],
+            rear_radius_m=self.tyre_rear.rolling_radius_m, rear_final_ratio=self.final_drives.ratio_rear,
+            droop_limit_rad_s=tcu["engine_droop_limit_rad_s"], droop_gain_per_s=tcu["droop_gain_per_s"],
+            min_ratio_factor=tcu["min_ratio_factor"], pump_rate_limit_per_s=tcu["pump_rate_limit_per_s"],
+            shift_hysteresis=tcu["shift_hysteresis"], shift_dwell_s=tcu["shift_dwell_s"])
+
+
+# ----------------------------------------------------------------------------- builders
+def _engine(p: dict) -> DieselEngine:
+    e = p["engine"]
+    flt = e["full_load_torque"]
+    fuel = load_fuel_map(e["fuel_map_file"], flt["speed_rad_s"], flt["torque_nm"])
+    return DieselEngine(
+        full_load_speed_rad_s=flt["speed_rad_s"], full_load_torque_nm=flt["torque_nm"],
+        motoring_torque_fraction=e["motoring_torque_fraction"], min_speed_rad_s=e["min_speed_rad_s"],
+        max_speed_rad_s=e["max_speed_rad_s"], inertia_kgm2=e["inertia_kgm2"],
+        governor_static_gain_s_per_rad=e["governor_static_gain_s_per_rad"],
+        governor_dynamic_gain_per_s=e["governor_dynamic_gain_per_s"], fuel_map=fuel,
+        fuel_density_kg_per_m3=e["fuel_density_kg_per_m3"])
+
+
+def _tyre_geometry(t: dict) -> TyreGeometry:
+    return TyreGeometry(t["rolling_radius_m"], t["section_width_m"], t["section_height_m"],
+                        t["unloaded_diameter_m"], t["vertical_stiffness_n_per_m"])
+
+
+def _cvt(p: dict, rear: TyreGeometry) -> PowerSplitCVT:
+    tr, eng = p["transmission"], p["engine"]
+    h = tr["hydro_unit_efficiency_at_nominal"]
+    rated = eng["rated_speed_rad_s"]
+    to_ratio = tr["final_drive_ratio_rear"] / (rear.rolling_radius_m * rated)   # N per (m/s)
+
+    def unit(v_max: float) -> HydroUnit:
+        return HydroUnit.calibrated(v_max, h["volumetric"], h["hydromechanical"], h["nominal_pressure_pa"],
+                                    h["nominal_speed_rad_s"], h["coulomb_share_of_torque_loss"])
+
+    return PowerSplitCVT(
+        range_end_ratios_forward=[v * to_ratio for v in tr["forward_range_end_speeds_m_s"]],
+        r1_end_ratio=tr["reverse_r1_end_speed_m_s"] * to_ratio,
+        pump=unit(tr["pump_max_displacement_m3_per_rad"]), motor=unit(tr["motor_displacement_m3_per_rad"]),
+        pump_gear_ratio=tr["pump_gear_ratio"], motor_to_sun_ratio=tr["motor_to_sun_ratio"],
+        kinematic_displacement_limit=tr["kinematic_displacement_limit"],
+        stage1_ring_sun_ratio=tr["planetary_stage1_ring_sun_ratio"], mesh_efficiency=tr["mesh_efficiency"],
+        drag_torque_nm=tr["drag_torque_nm"], viscous_drag_nm_s_per_rad=tr["viscous_drag_nm_s_per_rad"])
+
+
+def _body(p: dict) -> LongitudinalBody:
+    v = p["vehicle"]
+    try:
+        return LongitudinalBody.with_ballast(
+            base_mass_kg=v["mass_kg"], base_front_fraction=v["static_load_front_fraction"],
+            base_front_ballast_kg=v["base_front_ballast_kg"], front_ballast_kg=v["front_ballast_kg"],
+            ballast_ahead_of_front_axle_m=v["front_ballast_ahead_of_front_axle_m"],
+            wheelbase_m=v["wheelbase_m"], slope_rad=v["slope_rad"], gravity_m_s2=p["environment"]["gravity_m_per_s2"])
+    except ValueError as exc:
+        raise ConfigError(str(exc), file=p["_source"], key="vehicle.front_ballast_kg") from None
+
+
+def _pacejka(p: dict):
+    t = p["tyres"]
+    c = t["simplified_pacejka"]
+    try:
+        law = SimplifiedPacejka(c["bcd"], c["mu_s"], c["mu_f"], c["mu"], c["lambda_cx"], c["lambda_mux"],
+                                c["q_sy1"], c["q_sy3"], c["q_sy4"], c["v_ref_m_per_s"])
+    except ValueError as exc:
+        raise ConfigError(str(exc), file=p["_source"], key="tyres.simplified_pacejka.mu_f") from None
+    return PacejkaContact(law, t["slip_definition"], t["slip_speed_regularisation_m_per_s"])
+
+
+def _brixius(p: dict):
+    t = p["tyres"]
+    c = t["brixius"]
+    law = Brixius(c["gross_max"], c["mobility_rate"], c["slip_rate"], c["gross_offset"],
+                  c["resistance_mobility"], c["resistance_slip"], c["resistance_offset"])
+    return BrixiusContact(law, t["slip_definition"], t["slip_speed_regularisation_m_per_s"],
+                          p["soil"]["cone_index_pa"])
+
+
+#: Variant registry: subsystem -> {variant name -> builder or None (no alternative object)}.
+VARIANTS: dict[str, dict[str, Callable | None]] = {
+    "engine": {"engine.diesel_governor": None},
+    "tcu": {"tcu.power_split_cvt": None},
+    "cvt": {"cvt.input_coupled_power_split": None},
+    "body": {"body.longitudinal_1d": None},
+    "tyre_soil": {"tyre.simplified_pacejka": _pacejka, "tyre.brixius": _brixius},
+    "load": {"load.drawbar_cycle": None},
+}
+
+
+def check_variants(variants: dict, source: str) -> dict:
+    """Check a subsystem -> variant-name mapping; every subsystem must be named once."""
+    if not isinstance(variants, dict):
+        raise ConfigError(f"variants must be a mapping of {', '.join(SUBSYSTEMS)}", file=source, key="variants")
+    for sub in variants:
+        if sub not in VARIANTS:
+            raise ConfigError(f"unknown subsystem {sub!r}; valid: {', '.join(SUBSYSTEMS)}", file=source,
+                              key="variants")
+    for sub in SUBSYSTEMS:
+        if sub not in variants:
+            raise ConfigError("missing variant", file=source, key=f"variants.{sub}")
+        name = variants[sub]
+        if name not in VARIANTS[sub]:
+            raise ConfigError(f"unknown variant {name!r}; valid: {', '.join(VARIANTS[sub])}", file=source,
+                              key=f"variants.{sub}")
+    return dict(variants)
+
+
+def build_models(params: dict, variants: dict) -> TractorModels:
+    """Assemble every physics object from SI parameters and checked variant names."""
+    p = params
+    front, rear = _tyre_geometry(p["tyres"]["front"]), _tyre_geometry(p["tyres"]["rear"])
+    tr = p["transmission"]
+    cyc = p["cycle"]
+    contact = VARIANTS["tyre_soil"][variants["tyre_soil"]](p)
+    return TractorModels(
+        params=p, variants=dict(variants), engine=_engine(p), cvt=_cvt(p, rear),
+        final_drives=FinalDrives.with_lead(tr["final_drive_ratio_rear"], tr["front_axle_lead"],
+                                           front.rolling_radius_m, rear.rolling_radius_m,
+                                           tr["final_drive_efficiency"]),
+        body=_body(p), contact=contact, tyre_front=front, tyre_rear=rear,
+        cycle=load_cycle(cyc["file"], cyc["peak_pull_n"]),
+        wheel_inertia_front_kgm2=front.wheels * p["tyres"]["front"]["wheel_inertia_kgm2"],
+        wheel_inertia_rear_kgm2=rear.wheels * p["tyres"]["rear"]["wheel_inertia_kgm2"],
+        input_inertia_kgm2=p["engine"]["inertia_kgm2"] + tr["inertia_at_input_kgm2"])

@@ -1,0 +1,63 @@
+"""Consistent initial state: steady running at the target speed with the pull at t = 0.
+
+Every runner (in-process, reference, each ROS node) computes the same state from the same
+parameters, so the runs start identical without exchanging anything.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from scipy.optimize import brentq
+
+from .assembly import TractorModels
+
+
+@dataclass(frozen=True)
+class InitialState:
+    engine_speed_rad_s: float
+    injection_fraction: float
+    vehicle_speed_m_s: float
+    position_m: float
+    range_index: int
+    pump_setting: float
+
+
+def _traction_balance_speed(models: TractorModels, wf: float, wr: float, fz_f: float, fz_r: float,
+                            resisting_n: float) -> float:
+    """Vehicle speed at which the net traction of both axles equals ``resisting_n``."""
+    c, tf, tr = models.contact, models.tyre_front, models.tyre_rear
+
+    def residual(v: float) -> float:
+        return c.axle(tf, wf, v, fz_f).fx_n + c.axle(tr, wr, v, fz_r).fx_n - resisting_n
+
+    v_theo = max(wr * tr.rolling_radius_m, 1e-3)
+    return brentq(residual, 0.2 * v_theo, 1.5 * v_theo, xtol=1e-12)
+
+
+def steady_start(models: TractorModels) -> InitialState:
+    """Solve the steady state at t = 0 (governor on its droop line, body not accelerating)."""
+    eng, dl, body = models.engine, models.driveline, models.body
+    fz_f, fz_r = body.normal_loads()
+    resisting = models.cycle.pull(0.0) + body.grade_force()
+    w_req = models.params["cycle"]["engine_speed_request_rad_s"]
+    ctrl = models.new_controller()
+
+    def state_at(w_e: float):
+        cmd = ctrl.initialise(w_e)
+        rf, rr = dl.axle_speed_ratios(cmd.range_index, cmd.pump_setting)
+        wf, wr = rf * w_e, rr * w_e
+        v = _traction_balance_speed(models, wf, wr, fz_f, fz_r, resisting) if wr > 0.0 else 0.0
+        af = models.contact.axle(models.tyre_front, wf, v, fz_f)
+        ar = models.contact.axle(models.tyre_rear, wr, v, fz_r)
+        point, _, _ = dl.operating_point(cmd.range_index, cmd.pump_setting, w_e,
+                                         af.fx_n + af.fres_n, ar.fx_n + ar.fres_n)
+        z = eng.injection_for_torque(point.input_torque_nm, w_e)
+        return z, v, cmd
+
+    def residual(w_e: float) -> float:
+        return state_at(w_e)[0] - eng.governor_target(w_req, w_e)
+
+    w_e = brentq(residual, w_req, w_req + 1.0 / eng.g1, xtol=1e-12)
+    z, v, cmd = state_at(w_e)
+    return InitialState(w_e, z, v, 0.0, cmd.range_index, cmd.pump_setting)

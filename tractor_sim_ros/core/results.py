@@ -1,0 +1,120 @@
+"""Time series of a run and the cycle results computed from it (shared by every runner).
+
+Definitions (all over the simulated interval [0, T], trapezoidal rule on the logged samples):
+
+* ``fuel_l_per_h`` = (integral of fuel mass flow / T) / density, in L/h;
+* ``driveline_efficiency`` = integral P_out dt / integral P_in dt (MODEL.md §2; P_out at the
+  C shaft, P_in at the engine shaft), 0-1;
+* ``distance_m`` = x(T) - x(0);
+* ``slip_front_mean``, ``slip_rear_mean`` = time averages of the axle slips.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+
+#: Bus signals recorded at every macro step, in CSV column order (after ``t_s``).
+RECORDED_SIGNALS: tuple[str, ...] = (
+    "engine_speed_rad_s", "engine_torque_nm", "injection_fraction", "fuel_rate_kg_s",
+    "vehicle_speed_m_s", "position_m", "acceleration_m_s2", "pull_n",
+    "slip_front", "slip_rear", "fz_front_n", "fz_rear_n", "fx_front_n", "fx_rear_n",
+    "fres_front_n", "fres_rear_n", "ft_front", "ft_rear", "fr_front", "fr_rear",
+    "mobility_front", "mobility_rear", "deflection_front_m", "deflection_rear_m",
+    "range_index", "pump_setting", "pump_displacement", "hydro_pressure_pa", "hydro_power_w",
+    "p_in_w", "p_out_w", "wheel_speed_front_rad_s", "wheel_speed_rear_rad_s",
+    "transmission_input_torque_nm", "output_shaft_speed_rad_s", "output_shaft_torque_nm", "ratio_factor",
+)
+
+#: Columns derived after the run: name -> (function of the series dict)
+DERIVED_COLUMNS = ("fuel_l_per_h", "range")
+
+RESULT_KEYS = ("fuel_l_per_h", "driveline_efficiency", "distance_m", "slip_front_mean", "slip_rear_mean",
+               "duration_s", "wall_s", "real_time_factor")
+
+
+class TimeSeries:
+    """Preallocated log: one row per macro step (t_0 .. t_n), one column per recorded signal."""
+
+    def __init__(self, steps: int, signals: tuple[str, ...] = RECORDED_SIGNALS):
+        self.signals = signals
+        self.t = np.zeros(steps + 1)
+        self.data = np.full((steps + 1, len(signals)), np.nan)
+        self.rows = 0
+
+    def record(self, t: float, bus: dict[str, float]) -> None:
+        k = self.rows
+        self.t[k] = t
+        self.data[k] = [bus[name] for name in self.signals]
+        self.rows = k + 1
+
+    def as_dict(self, fuel_density_kg_per_m3: float) -> dict[str, np.ndarray]:
+        """Columns by name (SI), plus ``t_s``, ``fuel_l_per_h`` and ``range``."""
+        n = self.rows
+        out = {"t_s": self.t[:n].copy()}
+        for j, name in enumerate(self.signals):
+            out[name] = self.data[:n, j].copy()
+        out["fuel_l_per_h"] = out["fuel_rate_kg_s"] / fuel_density_kg_per_m3 * 1e3 * 3600.0
+        out["range"] = out["range_index"]
+        return out
+
+
+def _trapz(y: np.ndarray, t: np.ndarray) -> float:
+    return float(np.trapezoid(y, t)) if hasattr(np, "trapezoid") else float(np.trapz(y, t))
+
+
+def cycle_results(series: dict[str, np.ndarray], fuel_density_kg_per_m3: float) -> dict[str, float]:
+    """The cycle averages of MODEL.md §6 from a time series (see module doc for definitions)."""
+    t = series["t_s"]
+    duration = float(t[-1] - t[0])
+    e_in = _trapz(series["p_in_w"], t)
+    e_out = _trapz(series["p_out_w"], t)
+    fuel_kg = _trapz(series["fuel_rate_kg_s"], t)
+    return {
+        "fuel_l_per_h": fuel_kg / duration / fuel_density_kg_per_m3 * 1e3 * 3600.0,
+        "driveline_efficiency": e_out / e_in if e_in > 0.0 else math.nan,
+        "distance_m": float(series["position_m"][-1] - series["position_m"][0]),
+        "slip_front_mean": _trapz(series["slip_front"], t) / duration,
+        "slip_rear_mean": _trapz(series["slip_rear"], t) / duration,
+        "duration_s": duration,
+    }
+
+
+def write_timeseries_csv(path: str, series: dict[str, np.ndarray]) -> None:
+    """Write every column; ``t_s`` first, then the columns the issue lists, then the rest."""
+    first = ["t_s", "engine_speed_rad_s", "engine_torque_nm", "injection_fraction", "fuel_l_per_h",
+             "vehicle_speed_m_s", "pull_n", "slip_front", "slip_rear", "fz_front_n", "fz_rear_n",
+             "fx_front_n", "fx_rear_n", "range", "p_in_w", "p_out_w"]
+    columns = first + [c for c in series if c not in first]
+    data = np.column_stack([series[c] for c in columns])
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(columns)
+        for row in data:
+            writer.writerow([repr(float(v)) for v in row])
+
+
+def write_json(path: str, results: dict) -> None:
+    with open(path, "w", encoding="utf-8") as fh:
+        json.dump(results, fh, indent=2, sort_keys=True)
+        fh.write("\n")
+
+
+def format_table(results: dict, title: str = "") -> str:
+    """The human results table printed by the CLI."""
+    rows = [
+        ("average fuel consumption", f"{results['fuel_l_per_h']:.2f} L/h"),
+        ("average driveline efficiency", f"{100.0 * results['driveline_efficiency']:.2f} %"),
+        ("travelled distance", f"{results['distance_m']:.1f} m"),
+        ("mean slip front / rear", f"{100.0 * results['slip_front_mean']:.2f} % / {100.0 * results['slip_rear_mean']:.2f} %"),
+        ("simulated time", f"{results['duration_s']:.1f} s"),
+        ("wall time", f"{results['wall_s']:.2f} s"),
+        ("real-time factor", f"{results['real_time_factor']:.0f} x"),
+    ]
+    width = max(len(r[0]) for r in rows)
+    lines = [title] if title else []
+    lines += [f"  {name:<{width}}  {value}" for name, value in rows]
+    return "\n".join(lines)

@@ -1,0 +1,168 @@
+"""In-process runners: the co-simulation (same scheme as the ROS lockstep) and the tightly
+coupled reference (all states in one fixed-step RK4 integrator, direct coupling).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..models.tyre import AxleContact
+from .assembly import TractorModels
+from .initial import InitialState, steady_start
+from .results import TimeSeries, cycle_results
+from .scenario import Scenario
+from .subsystems import build_subsystems
+
+ProgressCallback = Callable[[float, float], None]   # (simulated time, total) -> None
+
+
+@dataclass
+class RunOutput:
+    series: dict[str, np.ndarray]
+    results: dict[str, float]
+    mode: str
+
+
+def _steps(duration_s: float, step_s: float) -> int:
+    n = int(round(duration_s / step_s))
+    if abs(n * step_s - duration_s) > 1e-9 * max(1.0, duration_s):
+        raise ValueError(f"duration {duration_s} s is not a whole number of steps of {step_s} s")
+    return n
+
+
+def _finish(models: TractorModels, log: TimeSeries, wall: float, mode: str) -> RunOutput:
+    density = models.engine.fuel_density_kg_per_m3
+    series = log.as_dict(density)
+    res = cycle_results(series, density)
+    res["wall_s"] = wall
+    res["real_time_factor"] = res["duration_s"] / wall if wall > 0 else math.inf
+    return RunOutput(series, res, mode)
+
+
+def run_cosimulation(scenario: Scenario, progress: ProgressCallback | None = None) -> RunOutput:
+    """Two-phase macro-step co-simulation of the six subsystems at H = ``scenario.step_s``."""
+    models = scenario.build()
+    init = steady_start(models)
+    subsystems, bus = build_subsystems(models, init)
+    h = scenario.step_s
+    n = _steps(scenario.duration_s, h)
+    log = TimeSeries(n)
+    report_every = max(1, int(round(1.0 / h)))
+    start = time.perf_counter()
+    log.record(0.0, bus)
+    steppers = [s.step for s in subsystems]
+    for k in range(n):
+        t = k * h
+        # Phase 1 + 2: everyone reads the bus of t_k, everyone advances; merge afterwards.
+        new = [step(t, h, bus) for step in steppers]
+        for out in new:
+            bus.update(out)
+        log.record((k + 1) * h, bus)
+        if progress is not None and k % report_every == 0:
+            progress((k + 1) * h, scenario.duration_s)
+    wall = time.perf_counter() - start
+    return _finish(models, log, wall, "in-process")
+
+
+class ReferenceModel:
+    """All continuous states in one vector, y = [w_e, z, v, x], coupled directly (no cut).
+
+    The TCU is a sampled controller in both runners: it samples at the macro step and its
+    command holds until the next sample. The drawbar pull is evaluated at the exact time.
+    """
+
+    def __init__(self, models: TractorModels, init: InitialState):
+        self.m = models
+        self.dl = models.driveline
+        self.fz_front, self.fz_rear = models.body.normal_loads()
+        self.w_request = models.params["cycle"]["engine_speed_request_rad_s"]
+
+    def contacts(self, rng: int, u: float, w_e: float, v: float) -> tuple[AxleContact, AxleContact, float, float]:
+        rf, rr = self.dl.axle_speed_ratios(rng, u)
+        wf, wr = rf * w_e, rr * w_e
+        c = self.m.contact
+        return (c.axle(self.m.tyre_front, wf, v, self.fz_front), c.axle(self.m.tyre_rear, wr, v, self.fz_rear),
+                wf, wr)
+
+    def derivatives(self, t: float, y: list[float], rng: int, u: float, w_request: float) -> list[float]:
+        w_e, z, v, _ = y
+        cf, cr, wf, wr = self.contacts(rng, u, w_e, v)
+        eng = self.m.engine
+        rf, rr = self.dl.axle_speed_ratios(rng, u)
+        t_c = self.dl.shaft_torque(cf.fx_n + cf.fres_n, cr.fx_n + cr.fres_n, wf, wr)
+        t_in = self.dl.cvt.input_torque(rng, u, w_e, t_c)
+        dw = (eng.torque(z, w_e) - t_in) / self.dl.equivalent_inertia(rf, rr)
+        dz = eng.injection_rate(z, w_request, w_e)
+        dv = self.m.body.acceleration(cf.fx_n + cr.fx_n, self.m.cycle.pull(t))
+        return [dw, dz, dv, v]
+
+    def bus(self, t: float, y: list[float], cmd) -> dict[str, float]:
+        """The same named signals as the co-simulation bus, at state y."""
+        w_e, z, v, x = y
+        rng, u = cmd.range_index, cmd.pump_setting
+        cf, cr, wf, wr = self.contacts(rng, u, w_e, v)
+        pt, _, _ = self.dl.operating_point(rng, u, w_e, cf.fx_n + cf.fres_n, cr.fx_n + cr.fres_n)
+        eng = self.m.engine
+        torque = eng.torque(z, w_e)
+        pull = self.m.cycle.pull(t)
+        out = {
+            "engine_speed_rad_s": w_e, "engine_torque_nm": torque, "injection_fraction": z,
+            "fuel_rate_kg_s": eng.fuel_rate_kg_s(w_e, torque, z), "vehicle_speed_m_s": v, "position_m": x,
+            "acceleration_m_s2": self.m.body.acceleration(cf.fx_n + cr.fx_n, pull), "pull_n": pull,
+            "fz_front_n": self.fz_front, "fz_rear_n": self.fz_rear, "range_index": rng, "pump_setting": u,
+            "pump_displacement": pt.pump_displacement, "hydro_pressure_pa": pt.pressure_pa,
+            "hydro_power_w": pt.hydro_power_w, "p_in_w": pt.p_in_w, "p_out_w": pt.p_out_w,
+            "wheel_speed_front_rad_s": wf, "wheel_speed_rear_rad_s": wr,
+            "transmission_input_torque_nm": pt.input_torque_nm, "output_shaft_speed_rad_s": pt.output_speed_rad_s,
+            "output_shaft_torque_nm": pt.output_torque_nm, "ratio_factor": cmd.ratio_factor,
+        }
+        for a, c in (("front", cf), ("rear", cr)):
+            out[f"slip_{a}"], out[f"fx_{a}_n"], out[f"fres_{a}_n"] = c.slip, c.fx_n, c.fres_n
+            out[f"ft_{a}"], out[f"fr_{a}"], out[f"mobility_{a}"] = c.ft, c.fr, c.mobility
+            out[f"deflection_{a}_m"] = c.deflection_m
+        return out
+
+
+def run_reference(scenario: Scenario, progress: ProgressCallback | None = None) -> RunOutput:
+    """Tightly coupled reference: classic RK4 at ``scenario.reference_step_s`` on y = [w_e, z, v, x]."""
+    models = scenario.build()
+    init = steady_start(models)
+    ref = ReferenceModel(models, init)
+    ctrl = models.new_controller()
+    cmd = ctrl.initialise(init.engine_speed_rad_s)
+    h = scenario.step_s
+    n = _steps(scenario.duration_s, h)
+    sub = max(1, int(round(h / scenario.reference_step_s)))
+    dt = h / sub
+    y = [init.engine_speed_rad_s, init.injection_fraction, init.vehicle_speed_m_s, init.position_m]
+    log = TimeSeries(n)
+    report_every = max(1, int(round(1.0 / h)))
+    f = ref.derivatives
+    start = time.perf_counter()
+    log.record(0.0, ref.bus(0.0, y, cmd))
+    for k in range(n):
+        t0 = k * h
+        new_cmd = ctrl.update(t0, h, y[0])     # sampled at t_k, applied from t_k+1 (as in the co-simulation)
+        rng, u, w_req = cmd.range_index, cmd.pump_setting, cmd.engine_speed_request_rad_s
+        for j in range(sub):
+            t = t0 + j * dt
+            k1 = f(t, y, rng, u, w_req)
+            y2 = [a + 0.5 * dt * b for a, b in zip(y, k1)]
+            k2 = f(t + 0.5 * dt, y2, rng, u, w_req)
+            y3 = [a + 0.5 * dt * b for a, b in zip(y, k2)]
+            k3 = f(t + 0.5 * dt, y3, rng, u, w_req)
+            y4 = [a + dt * b for a, b in zip(y, k3)]
+            k4 = f(t + dt, y4, rng, u, w_req)
+            y = [a + dt / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
+            y[1] = min(max(y[1], 0.0), 1.0)
+        cmd = new_cmd
+        log.record((k + 1) * h, ref.bus((k + 1) * h, y, cmd))
+        if progress is not None and k % report_every == 0:
+            progress((k + 1) * h, scenario.duration_s)
+    wall = time.perf_counter() - start
+    return _finish(models, log, wall, "reference")

@@ -1,0 +1,325 @@
+"""The six co-simulation subsystems and the two-phase macro-step scheme they share.
+
+Each subsystem is the future ROS node: it reads only its input signals, advances its own
+state from t to t + H, and returns its outputs valid at t + H. Scheme (Jacobi, two-phase):
+at t_k every subsystem reads the signal bus of t_k, then all advance; nobody sees another's
+t_k+1 values during the step. The ROS lockstep runs exactly this, so the in-process runner and
+the distributed run are the same computation.
+
+Where the driveline is cut (see README, "Coupling"):
+
+* ``cvt`` owns the one rotational degree of freedom of the rigid 4WD driveline, the engine
+  speed, with the engine and (lumped) wheel inertias; it sends wheel speeds (speed-out).
+* ``engine`` is a torque source: engine speed in, torque out (governor state z inside).
+* ``body`` owns the vehicle speed and position.
+* ``tyre_soil`` computes contact forces from wheel speeds and wheel-centre speed and sends,
+  with each force, its partial derivatives and the operating point they were taken at.
+
+The tyre force is stiff in slip (at 2 m/s the slip mode has a time constant of ~25 ms, far
+shorter at low speed), so a plain one-step delay through the tyre node oscillates. Consumers
+therefore evaluate the tyre force as its first-order expansion around the published operating
+point, ``F = F_op + dF/dw (w - w_op) + dF/dv (v - v_op)``, with their own state varying
+inside the step (integrated exactly/implicitly) and the other side's latest value. This is
+interface-Jacobian coupling (the idea behind TLM impedances and FMI directional
+derivatives): the stiff loop never waits a step, and the error is second order in the
+change of slip over one step.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..models.cvt_controller import CvtController
+from .assembly import TractorModels
+from .initial import InitialState
+
+AXLES = ("front", "rear")
+
+
+def _phi(x: float) -> float:
+    """``(e^x - 1) / x`` with its limit 1 at x = 0 (exponential integrator weight)."""
+    return math.expm1(x) / x if abs(x) > 1e-9 else 1.0 + 0.5 * x
+
+
+class Subsystem:
+    """Interface of a co-simulation participant.
+
+    ``inputs``/``outputs`` name signals of the bus (SI units in the names). ``initial_outputs``
+    gives the outputs valid at t0; ``step(t, h, bus)`` advances from t to t + h with inputs
+    read from ``bus`` (the values of time t) and returns the outputs valid at t + h.
+    """
+
+    name: str = ""
+    inputs: tuple[str, ...] = ()
+    outputs: tuple[str, ...] = ()
+
+    def initial_outputs(self) -> dict[str, float]:
+        raise NotImplementedError
+
+    def step(self, t: float, h: float, bus: dict[str, float]) -> dict[str, float]:
+        raise NotImplementedError
+
+
+class EngineSubsystem(Subsystem):
+    """Engine + ECU governor + fuel (``engine.diesel_governor``): speed in, torque out."""
+
+    name = "engine"
+    inputs = ("engine_speed_rad_s", "engine_speed_request_rad_s")
+    outputs = ("engine_torque_nm", "injection_fraction", "fuel_rate_kg_s")
+
+    def __init__(self, models: TractorModels, init: InitialState):
+        self.engine = models.engine
+        self.z = init.injection_fraction
+        self._w0 = init.engine_speed_rad_s
+
+    def _outputs(self, w: float) -> dict[str, float]:
+        torque = self.engine.torque(self.z, w)
+        return {"engine_torque_nm": torque, "injection_fraction": self.z,
+                "fuel_rate_kg_s": self.engine.fuel_rate_kg_s(w, torque, self.z)}
+
+    def initial_outputs(self) -> dict[str, float]:
+        return self._outputs(self._w0)
+
+    def step(self, t, h, bus):
+        w = bus["engine_speed_rad_s"]
+        self.z = self.engine.advance_injection(self.z, bus["engine_speed_request_rad_s"], w, h)
+        return self._outputs(w)
+
+
+class TcuSubsystem(Subsystem):
+    """CVT controller (``tcu.power_split_cvt``), sampled at the macro step."""
+
+    name = "tcu"
+    inputs = ("engine_speed_rad_s",)
+    outputs = ("range_index", "pump_setting", "clutch_a", "clutch_b", "engine_speed_request_rad_s",
+               "ratio_factor")
+
+    def __init__(self, models: TractorModels, init: InitialState, controller: CvtController | None = None):
+        self.controller = controller or models.new_controller()
+        self._first = self.controller.initialise(init.engine_speed_rad_s)
+
+    @staticmethod
+    def _outputs(cmd) -> dict[str, float]:
+        return {"range_index": cmd.range_index, "pump_setting": cmd.pump_setting,
+                "clutch_a": float(cmd.clutch_a), "clutch_b": float(cmd.clutch_b),
+                "engine_speed_request_rad_s": cmd.engine_speed_request_rad_s, "ratio_factor": cmd.ratio_factor}
+
+    def initial_outputs(self):
+        return self._outputs(self._first)
+
+    def step(self, t, h, bus):
+        return self._outputs(self.controller.update(t, h, bus["engine_speed_rad_s"]))
+
+
+def _tyre_expansion_inputs() -> tuple[str, ...]:
+    names = ["tyre_speed_op_m_s"]
+    for a in AXLES:
+        names += [f"fx_{a}_n", f"fres_{a}_n", f"dfx_dw_{a}", f"dfx_dv_{a}", f"dfres_dw_{a}", f"dfres_dv_{a}",
+                  f"wheel_speed_op_{a}_rad_s"]
+    return tuple(names)
+
+
+class DrivelineSubsystem(Subsystem):
+    """Power-split CVT + final drives + the driveline inertia (``cvt.input_coupled_power_split``).
+
+    State: engine speed. Over a step the engine torque and the command are held; the tyre
+    gross force is its expansion around the tyre's operating point with the wheel speed
+    following this subsystem's own state. Integration: exponential Euler on the linearisation
+    ``dw/dt = f(w0) + J (w - w0)`` (J by a one-sided difference), exact for a linear load and
+    stable however stiff the tyre is.
+    """
+
+    name = "cvt"
+    inputs = ("engine_torque_nm", "range_index", "pump_setting", "vehicle_speed_m_s") + _tyre_expansion_inputs()
+    outputs = ("engine_speed_rad_s", "wheel_speed_front_rad_s", "wheel_speed_rear_rad_s",
+               "output_shaft_speed_rad_s", "output_shaft_torque_nm", "transmission_input_torque_nm",
+               "p_in_w", "p_out_w", "hydro_pressure_pa", "pump_displacement", "hydro_power_w")
+
+    def __init__(self, models: TractorModels, init: InitialState, initial_bus: dict[str, float]):
+        self.driveline = models.driveline
+        self.w = init.engine_speed_rad_s
+        self._initial_bus = initial_bus
+
+    def _gross_forces(self, bus, w_front: float, w_rear: float) -> tuple[float, float]:
+        dv = bus["vehicle_speed_m_s"] - bus["tyre_speed_op_m_s"]
+        dwf = w_front - bus["wheel_speed_op_front_rad_s"]
+        dwr = w_rear - bus["wheel_speed_op_rear_rad_s"]
+        gf = (bus["fx_front_n"] + bus["fres_front_n"] + (bus["dfx_dw_front"] + bus["dfres_dw_front"]) * dwf
+              + (bus["dfx_dv_front"] + bus["dfres_dv_front"]) * dv)
+        gr = (bus["fx_rear_n"] + bus["fres_rear_n"] + (bus["dfx_dw_rear"] + bus["dfres_dw_rear"]) * dwr
+              + (bus["dfx_dv_rear"] + bus["dfres_dv_rear"]) * dv)
+        return gf, gr
+
+    def _outputs(self, bus, rng: int, u: float) -> dict[str, float]:
+        rf, rr = self.driveline.axle_speed_ratios(rng, u)
+        gf, gr = self._gross_forces(bus, rf * self.w, rr * self.w)
+        pt, wf, wr = self.driveline.operating_point(rng, u, self.w, gf, gr)
+        return {"engine_speed_rad_s": self.w, "wheel_speed_front_rad_s": wf, "wheel_speed_rear_rad_s": wr,
+                "output_shaft_speed_rad_s": pt.output_speed_rad_s, "output_shaft_torque_nm": pt.output_torque_nm,
+                "transmission_input_torque_nm": pt.input_torque_nm, "p_in_w": pt.p_in_w, "p_out_w": pt.p_out_w,
+                "hydro_pressure_pa": pt.pressure_pa, "pump_displacement": pt.pump_displacement,
+                "hydro_power_w": pt.hydro_power_w}
+
+    def initial_outputs(self):
+        b = self._initial_bus
+        return self._outputs(b, int(b["range_index"]), b["pump_setting"])
+
+    def step(self, t, h, bus):
+        rng, u = int(bus["range_index"]), bus["pump_setting"]
+        dl = self.driveline
+        rf, rr = dl.axle_speed_ratios(rng, u)
+        j_eq = dl.equivalent_inertia(rf, rr)
+        t_e = bus["engine_torque_nm"]
+
+        def accel(w: float) -> float:
+            gf, gr = self._gross_forces(bus, rf * w, rr * w)
+            t_in = dl.cvt.input_torque(rng, u, w, dl.shaft_torque(gf, gr, rf * w, rr * w))
+            return (t_e - t_in) / j_eq
+
+        w0 = self.w
+        f0 = accel(w0)
+        dw = 1e-4 * max(1.0, abs(w0))
+        jac = (accel(w0 + dw) - f0) / dw
+        self.w = w0 + f0 * h * _phi(jac * h)
+        return self._outputs(bus, rng, u)
+
+
+class BodySubsystem(Subsystem):
+    """1-D body (``body.longitudinal_1d``): state vehicle speed and position.
+
+    ``m dv/dt = sum_axles [F_x,op + dF_x/dv (v - v_op) + dF_x/dw (w_recv - w_op)] - F_pull - m g sin theta``
+    is linear in v with the inputs held, and is integrated exactly (exponential solution).
+    """
+
+    name = "body"
+    inputs = ("pull_n", "wheel_speed_front_rad_s", "wheel_speed_rear_rad_s", "tyre_speed_op_m_s") + tuple(
+        name for a in AXLES
+        for name in (f"fx_{a}_n", f"dfx_dw_{a}", f"dfx_dv_{a}", f"wheel_speed_op_{a}_rad_s"))
+    outputs = ("vehicle_speed_m_s", "position_m", "fz_front_n", "fz_rear_n", "acceleration_m_s2")
+
+    def __init__(self, models: TractorModels, init: InitialState):
+        self.body = models.body
+        self.v = init.vehicle_speed_m_s
+        self.x = init.position_m
+        self.fz_front, self.fz_rear = self.body.normal_loads()
+        self.accel = 0.0
+
+    def _outputs(self):
+        return {"vehicle_speed_m_s": self.v, "position_m": self.x, "fz_front_n": self.fz_front,
+                "fz_rear_n": self.fz_rear, "acceleration_m_s2": self.accel}
+
+    def initial_outputs(self):
+        return self._outputs()
+
+    def step(self, t, h, bus):
+        m = self.body.mass_kg
+        v_op = bus["tyre_speed_op_m_s"]
+        beta = (bus["dfx_dv_front"] + bus["dfx_dv_rear"]) / m
+        force = (bus["fx_front_n"] + bus["dfx_dw_front"] * (bus["wheel_speed_front_rad_s"] - bus["wheel_speed_op_front_rad_s"])
+                 + bus["fx_rear_n"] + bus["dfx_dw_rear"] * (bus["wheel_speed_rear_rad_s"] - bus["wheel_speed_op_rear_rad_s"])
+                 - (bus["dfx_dv_front"] + bus["dfx_dv_rear"]) * v_op
+                 - bus["pull_n"] - self.body.grade_force())
+        alpha = force / m
+        v0 = self.v
+        # v' = alpha + beta v, exactly: v(h) = v0 + (alpha + beta v0) h phi(beta h)
+        rate0 = alpha + beta * v0
+        self.v = v0 + rate0 * h * _phi(beta * h)
+        # x(h) = x0 + v0 h + rate0 * integral_0^h of t phi(beta t) dt  (closed form below)
+        bh = beta * h
+        if abs(bh) > 1e-6:
+            self.x += v0 * h + rate0 * (math.expm1(bh) - bh) / (beta * beta)
+        else:
+            self.x += v0 * h + rate0 * h * h * (0.5 + bh / 6.0)
+        self.accel = alpha + beta * self.v
+        return self._outputs()
+
+
+class TyreSoilSubsystem(Subsystem):
+    """Contact forces per axle (``tyre.simplified_pacejka`` or ``tyre.brixius``).
+
+    Stateless: the outputs valid at t + h are the forces at the inputs of t, published with
+    their partial derivatives and that operating point (see module doc).
+    """
+
+    name = "tyre_soil"
+    inputs = ("wheel_speed_front_rad_s", "wheel_speed_rear_rad_s", "vehicle_speed_m_s", "fz_front_n", "fz_rear_n")
+    outputs = ("tyre_speed_op_m_s",) + tuple(
+        name for a in AXLES
+        for name in (f"fx_{a}_n", f"fres_{a}_n", f"slip_{a}", f"ft_{a}", f"fr_{a}", f"mobility_{a}",
+                     f"deflection_{a}_m", f"dfx_dw_{a}", f"dfx_dv_{a}", f"dfres_dw_{a}", f"dfres_dv_{a}",
+                     f"wheel_speed_op_{a}_rad_s"))
+
+    def __init__(self, models: TractorModels, initial_bus: dict[str, float]):
+        self.contact = models.contact
+        self.geometry = {"front": models.tyre_front, "rear": models.tyre_rear}
+        self._initial_bus = initial_bus
+
+    def _outputs(self, bus) -> dict[str, float]:
+        v = bus["vehicle_speed_m_s"]
+        out = {"tyre_speed_op_m_s": v}
+        for a in AXLES:
+            w = bus[f"wheel_speed_{a}_rad_s"]
+            c = self.contact.axle(self.geometry[a], w, v, bus[f"fz_{a}_n"])
+            out[f"fx_{a}_n"] = c.fx_n
+            out[f"fres_{a}_n"] = c.fres_n
+            out[f"slip_{a}"] = c.slip
+            out[f"ft_{a}"] = c.ft
+            out[f"fr_{a}"] = c.fr
+            out[f"mobility_{a}"] = c.mobility
+            out[f"deflection_{a}_m"] = c.deflection_m
+            out[f"dfx_dw_{a}"] = c.dfx_dw
+            out[f"dfx_dv_{a}"] = c.dfx_dv
+            out[f"dfres_dw_{a}"] = c.dfres_dw
+            out[f"dfres_dv_{a}"] = c.dfres_dv
+            out[f"wheel_speed_op_{a}_rad_s"] = w
+        return out
+
+    def initial_outputs(self):
+        return self._outputs(self._initial_bus)
+
+    def step(self, t, h, bus):
+        return self._outputs(bus)
+
+
+class LoadSubsystem(Subsystem):
+    """Drawbar load cycle (``load.drawbar_cycle``): a function of time only."""
+
+    name = "load"
+    inputs = ()
+    outputs = ("pull_n",)
+
+    def __init__(self, models: TractorModels):
+        self.cycle = models.cycle
+
+    def initial_outputs(self):
+        return {"pull_n": self.cycle.pull(0.0)}
+
+    def step(self, t, h, bus):
+        return {"pull_n": self.cycle.pull(t + h)}
+
+
+def build_subsystems(models: TractorModels, init: InitialState) -> tuple[list[Subsystem], dict[str, float]]:
+    """All six subsystems at the initial state, and the signal bus valid at t0.
+
+    The order of construction resolves the algebraic start-up dependencies (wheel speeds ->
+    tyre forces -> driveline powers); after t0 the order never matters (Jacobi scheme).
+    """
+    bus: dict[str, float] = {}
+    body, tcu, load, engine = (BodySubsystem(models, init), TcuSubsystem(models, init), LoadSubsystem(models),
+                               EngineSubsystem(models, init))
+    for sub in (body, tcu, load, engine):
+        bus.update(sub.initial_outputs())
+    rf, rr = models.driveline.axle_speed_ratios(int(bus["range_index"]), bus["pump_setting"])
+    bus["engine_speed_rad_s"] = init.engine_speed_rad_s
+    bus["wheel_speed_front_rad_s"] = rf * init.engine_speed_rad_s
+    bus["wheel_speed_rear_rad_s"] = rr * init.engine_speed_rad_s
+    tyre = TyreSoilSubsystem(models, dict(bus))
+    bus.update(tyre.initial_outputs())
+    cvt = DrivelineSubsystem(models, init, dict(bus))
+    bus.update(cvt.initial_outputs())
+    subsystems = [engine, tcu, cvt, body, tyre, load]
+    produced = {name for s in subsystems for name in s.outputs}
+    missing = {name for s in subsystems for name in s.inputs} - produced
+    if missing:
+        raise RuntimeError(f"inputs nobody produces: {sorted(missing)}")
+    return subsystems, bus

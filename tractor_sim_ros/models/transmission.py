@@ -1,0 +1,282 @@
+"""Input-coupled hydromechanical power-split CVT (MODEL.md §2).
+
+Layout (all speeds per unit engine speed, u = kinematic pump setting in [-1, 1]):
+
+* engine --(fixed gear i_p)--> variable pump HP; fixed motor HM --(i_hs)--> sun shaft S.
+  Ideal motor speed ``w_M = alpha V_P w_P / V_M`` with ``alpha = a_lim u``, so the sun turns at
+  ``w_S = s u w_e`` with ``s = a_lim (V_P/V_M) i_p i_hs``.
+* engine --(fixed gear i_m)--> ring R1 of the input stage (ring/sun ratio k1).
+* all stages share the sun shaft S and the planet carrier P. Willis, per stage j:
+  ``w_S - w_P = -k_j (w_Rj - w_P)``.
+* outputs: the carrier P serves F1 and R1; output rings R2 (F2, and R2 with a reverse idler),
+  R3 (F3), R4 (F4) serve the higher ranges. Clutch A connects the carrier side (odd ranges),
+  clutch B the ring side (even ranges); synchronisers pick the range gear g_j (member / C).
+
+Why more output rings than the "carrier + second ring" of the reference description: with
+linear (Willis) kinematics every member speed is affine in u, so two ranges on the same member
+with the same sweep direction start at the same u. F1 must start at zero output speed (power
+zero) and F3 must start where F2 ends (a positive speed) with the same sweep direction as F1 -
+impossible on one member. Each range therefore gets the member whose spread matches its speed
+band; the ring ratios k_j follow from the configured range end speeds (``design_ranges``), so
+every shift is synchronous by construction. Power zero: ``i_m = s / k1`` puts the carrier at
+rest at u = -1 (geared neutral).
+
+Torques: the gear set is ideal except for a mesh efficiency on the output-member power;
+``T_S = a T_member``, ``T_R1 = b T_member`` with ``w_member = a w_S + b w_R1``. Hydrostatic
+units: Wilson-type analytical loss model - laminar leakage ``Q_leak = k dp`` and torque loss
+``C_f V_max |dp| + c_v w`` - calibrated from the configured efficiencies at nominal pressure and
+speed. Loop pressure follows from the motor torque balance (quasi-static, incompressible).
+Leakage is made up by the pump (the controller commands the kinematic setting u; the actual
+pump displacement alpha_P includes the leak flow), so the ratio is load-independent - as a CVT
+controller with speed sensors does in practice. Power may flow either way through the
+hydrostatic path (recirculation below u = 0 in F1); every loss is >= 0 in both directions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class RangeGear:
+    """One range: output member speed ``n(u) = (a s u + b i_m)`` per engine speed, gear g.
+
+    ``sweep`` is +1 when the output speed rises with u, -1 when it falls.
+    C-shaft speed per engine speed: ``N(u) = n(u) / g`` (g < 0 for reverse ranges).
+    """
+
+    name: str
+    member: str
+    a: float          # d w_member / d w_S
+    b: float          # d w_member / d w_R1
+    ring_sun_ratio: float   # k of the output stage (k1 for the carrier)
+    gear: float       # range gear g = w_member / w_C
+    sweep: int
+    clutch: str       # 'A' or 'B'
+
+
+@dataclass(frozen=True)
+class HydroUnit:
+    """Wilson-type loss model of an axial-piston unit (per radian displacement ``v_max``).
+
+    leakage ``Q_leak = k_leak dp``; friction torque ``C_f v_max |dp| + c_visc w``.
+    """
+
+    v_max_m3_per_rad: float
+    k_leak_m3_per_s_pa: float
+    c_coulomb: float
+    c_visc_nm_s_per_rad: float
+
+    @classmethod
+    def calibrated(cls, v_max: float, volumetric: float, hydromechanical: float,
+                   nominal_pressure_pa: float, nominal_speed_rad_s: float,
+                   coulomb_share: float) -> "HydroUnit":
+        """Coefficients that reproduce the given efficiencies at full displacement, nominal
+        pressure and speed: ``eta_v = 1 - k dp/(V w)`` and ``eta_hm = 1 - T_loss/(V dp)``."""
+        torque_loss = (1.0 - hydromechanical) * v_max * nominal_pressure_pa
+        return cls(
+            v_max_m3_per_rad=v_max,
+            k_leak_m3_per_s_pa=(1.0 - volumetric) * v_max * nominal_speed_rad_s / nominal_pressure_pa,
+            c_coulomb=(1.0 - hydromechanical) * coulomb_share,
+            c_visc_nm_s_per_rad=torque_loss * (1.0 - coulomb_share) / nominal_speed_rad_s,
+        )
+
+    def friction_torque(self, dp_pa: float, speed_rad_s: float) -> float:
+        """Friction torque magnitude-like term [N·m]: ``C_f V |dp| sgn(w) + c_v w`` (opposes w)."""
+        return self.c_coulomb * self.v_max_m3_per_rad * abs(dp_pa) * _smooth_sign(speed_rad_s) \
+            + self.c_visc_nm_s_per_rad * speed_rad_s
+
+
+_SIGN_SPEED_RAD_S = 1.0  # speed below which Coulomb friction fades linearly-smoothly to zero
+
+
+def _smooth_sign(x: float) -> float:
+    """tanh(x / 1 rad/s): a sign that is continuous through zero (Coulomb friction at rest)."""
+    return math.tanh(x / _SIGN_SPEED_RAD_S)
+
+
+@dataclass(frozen=True)
+class CvtPoint:
+    """Quasi-static operating point of the transmission (all SI)."""
+
+    input_torque_nm: float       # load on the engine shaft
+    output_speed_rad_s: float    # C shaft
+    output_torque_nm: float      # C shaft, delivered to the final drives
+    member_speed_rad_s: float
+    sun_speed_rad_s: float
+    ring_input_speed_rad_s: float
+    pressure_pa: float           # loop pressure difference, signed
+    pump_displacement: float     # actual alpha_P, signed fraction of V_P
+    hydro_power_w: float         # motor shaft power (negative: recirculation through the hydrostatics)
+    p_in_w: float
+    p_out_w: float
+    loss_mesh_w: float
+    loss_pump_w: float
+    loss_motor_w: float
+    loss_drag_w: float
+
+
+class PowerSplitCVT:
+    """Kinematics, torques and losses of the input-coupled power-split CVT (see module doc)."""
+
+    def __init__(self, *, range_end_ratios_forward: list[float], r1_end_ratio: float,
+                 pump: HydroUnit, motor: HydroUnit, pump_gear_ratio: float, motor_to_sun_ratio: float,
+                 kinematic_displacement_limit: float, stage1_ring_sun_ratio: float,
+                 mesh_efficiency: float, drag_torque_nm: float, viscous_drag_nm_s_per_rad: float):
+        self.pump = pump
+        self.motor = motor
+        self.i_p = pump_gear_ratio
+        self.i_hs = motor_to_sun_ratio
+        self.a_lim = kinematic_displacement_limit
+        self.k1 = stage1_ring_sun_ratio
+        self.eta_mesh = mesh_efficiency
+        self.drag0 = drag_torque_nm
+        self.drag_visc = viscous_drag_nm_s_per_rad
+        # s: sun speed per engine speed at u = 1; i_m chosen for power zero at u = -1 on P.
+        self.s = self.a_lim * (pump.v_max_m3_per_rad / motor.v_max_m3_per_rad) * self.i_p * self.i_hs
+        self.i_m = self.s / self.k1
+        self.ranges: dict[int, RangeGear] = self.design_ranges(range_end_ratios_forward, r1_end_ratio)
+
+    # ------------------------------------------------------------------ design
+    def _ring(self, k: float) -> tuple[float, float]:
+        """(a, b) of a ring with ring/sun ratio k on the shared sun and carrier (Willis)."""
+        return (k - self.k1) / (k * (1.0 + self.k1)), self.k1 * (1.0 + k) / (k * (1.0 + self.k1))
+
+    def _ring_ratio_for_spread(self, spread: float) -> float:
+        """Ring/sun ratio k whose member speed ratio n(+1)/n(-1) equals ``spread``.
+
+        From Willis: ``n(-1) = s/k``, ``n(+1) = s (1 + 2k - k1) / (k (1 + k1))``, hence
+        ``k = (spread (1 + k1) + k1 - 1) / 2``.
+        """
+        return (spread * (1.0 + self.k1) + self.k1 - 1.0) / 2.0
+
+    def member_speed_ratio(self, a: float, b: float, u: float) -> float:
+        """Member speed per engine speed: ``a s u + b i_m``."""
+        return a * self.s * u + b * self.i_m
+
+    def design_ranges(self, ends: list[float], r1_end: float) -> dict[int, RangeGear]:
+        """Lay out F1..F4, R1, R2 so every shift is synchronous.
+
+        ``ends`` are the C-shaft/engine speed ratios N at the end of F1..F4; F1 starts at 0.
+        Range index: +1..+4 forward, -1, -2 reverse.
+        """
+        n1, n2, n3, n4 = ends
+        a_p, b_p = 1.0 / (1.0 + self.k1), self.k1 / (1.0 + self.k1)
+        carrier_end = self.member_speed_ratio(a_p, b_p, 1.0)
+        out: dict[int, RangeGear] = {
+            1: RangeGear("F1", "carrier", a_p, b_p, self.k1, carrier_end / n1, +1, "A"),
+            -1: RangeGear("R1", "carrier", a_p, b_p, self.k1, -carrier_end / r1_end, +1, "A"),
+        }
+        # (index, start ratio, end ratio, sweep): the member's n(-1) sits at the u=-1 end.
+        for index, start, end, sweep, clutch in ((2, n1, n2, -1, "B"), (3, n2, n3, +1, "A"),
+                                                 (4, n3, n4, -1, "B")):
+            at_plus, at_minus = (end, start) if sweep > 0 else (start, end)
+            k = self._ring_ratio_for_spread(at_plus / at_minus)
+            a, b = self._ring(k)
+            gear = self.member_speed_ratio(a, b, -1.0) / at_minus
+            out[index] = RangeGear(f"F{index}", f"ring{index}", a, b, k, gear, sweep, clutch)
+        ring2 = out[2]
+        # R2 continues R1 synchronously at u = +1 on ring 2 with a reverse idler.
+        r2_gear = -self.member_speed_ratio(ring2.a, ring2.b, 1.0) / r1_end
+        out[-2] = RangeGear("R2", "ring2", ring2.a, ring2.b, ring2.ring_sun_ratio, r2_gear, -1, "B")
+        return out
+
+    # ------------------------------------------------------------------ kinematics
+    def speed_ratio(self, range_index: int, u: float) -> float:
+        """C-shaft speed / engine speed ``N(u)`` in a range (0 in neutral)."""
+        if range_index == 0:
+            return 0.0
+        rg = self.ranges[range_index]
+        return self.member_speed_ratio(rg.a, rg.b, u) / rg.gear
+
+    def setting_for_ratio(self, range_index: int, ratio: float) -> float:
+        """Inverse kinematics: the u that gives C/engine ratio ``ratio`` (not clamped)."""
+        rg = self.ranges[range_index]
+        return (ratio * rg.gear - rg.b * self.i_m) / (rg.a * self.s)
+
+    def range_bounds(self, range_index: int) -> tuple[float, float, float, float]:
+        """(u_start, u_end, N_start, N_end) of a range, ordered by rising |speed|."""
+        rg = self.ranges[range_index]
+        u0, u1 = (-1.0, 1.0) if rg.sweep > 0 else (1.0, -1.0)
+        return u0, u1, self.speed_ratio(range_index, u0), self.speed_ratio(range_index, u1)
+
+    # ------------------------------------------------------------------ torques and losses
+    def operating_point(self, range_index: int, u: float, engine_speed_rad_s: float,
+                        output_torque_nm: float) -> CvtPoint:
+        """Quasi-static torque balance for a given C-shaft torque demand.
+
+        Returns the engine-shaft load torque and every power and loss. Identity (tested):
+        ``P_in = P_out + loss_mesh + loss_pump + loss_motor + loss_drag``.
+        """
+        w_e = engine_speed_rad_s
+        w_s = self.s * u * w_e
+        w_r1 = self.i_m * w_e
+        drag = self.drag0 * _smooth_sign(w_e) + self.drag_visc * w_e
+        if range_index == 0:   # neutral: both clutches open
+            return CvtPoint(drag, 0.0, 0.0, 0.0, w_s, w_r1, 0.0, 0.0, 0.0, drag * w_e, 0.0,
+                            0.0, 0.0, 0.0, drag * w_e)
+        rg = self.ranges[range_index]
+        w_m = rg.a * w_s + rg.b * w_r1
+        w_c = w_m / rg.gear
+        t_c = output_torque_nm
+        p_c = t_c * w_c
+        # Mesh loss by power direction: the member supplies P/eta forward, receives P*eta back.
+        t_member = (t_c / rg.gear) * (self.eta_mesh ** (-_sign(p_c)))
+        t_sun = rg.a * t_member
+        t_ring = rg.b * t_member
+        # Motor: shaft torque T_M = i_hs T_S must equal V_M dp - friction.
+        w_motor = w_s / self.i_hs
+        t_motor = t_sun * self.i_hs
+        mot = self.motor
+        visc_m = mot.c_visc_nm_s_per_rad * w_motor
+        rhs = t_motor + visc_m
+        sgn_w = _smooth_sign(w_motor)
+        dp = rhs / (mot.v_max_m3_per_rad * (1.0 - mot.c_coulomb * sgn_w * _sign(rhs)))
+        # Flow continuity: pump makes up the motor flow and both leaks.
+        w_pump = self.i_p * w_e
+        pmp = self.pump
+        flow = mot.v_max_m3_per_rad * w_motor + (mot.k_leak_m3_per_s_pa + pmp.k_leak_m3_per_s_pa) * dp
+        alpha = flow / (pmp.v_max_m3_per_rad * w_pump) if w_pump != 0.0 else 0.0
+        t_pump = alpha * pmp.v_max_m3_per_rad * dp + pmp.friction_torque(dp, w_pump)
+        t_in = drag + self.i_p * t_pump + self.i_m * t_ring
+
+        loss_mesh = t_member * w_m - p_c
+        loss_motor = mot.k_leak_m3_per_s_pa * dp * dp + mot.friction_torque(dp, w_motor) * w_motor
+        loss_pump = pmp.k_leak_m3_per_s_pa * dp * dp + pmp.friction_torque(dp, w_pump) * w_pump
+        return CvtPoint(t_in, w_c, t_c, w_m, w_s, w_r1, dp, alpha, t_motor * w_motor,
+                        t_in * w_e, p_c, loss_mesh, loss_pump, loss_motor, drag * w_e)
+
+    def input_torque(self, range_index: int, u: float, engine_speed_rad_s: float,
+                     output_torque_nm: float) -> float:
+        """Engine-shaft load torque [N·m] (the hot-path part of :meth:`operating_point`)."""
+        return self.operating_point(range_index, u, engine_speed_rad_s, output_torque_nm).input_torque_nm
+
+
+def _sign(x: float) -> float:
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+@dataclass(frozen=True)
+class FinalDrives:
+    """Front and rear final reductions (bevel + hub planetary) from the C shaft.
+
+    ``w_axle = w_C / i_axle``. The front ratio carries the lead: the front peripheral speed is
+    ``(1 + lead)`` times the rear one, ``i_front = i_rear (r_front / r_rear) / (1 + lead)``.
+    """
+
+    ratio_front: float
+    ratio_rear: float
+    efficiency: float
+
+    @classmethod
+    def with_lead(cls, ratio_rear: float, lead: float, radius_front_m: float, radius_rear_m: float,
+                  efficiency: float) -> "FinalDrives":
+        return cls(ratio_rear * (radius_front_m / radius_rear_m) / (1.0 + lead), ratio_rear, efficiency)
+
+    def shaft_torque(self, axle_torque_front_nm: float, axle_torque_rear_nm: float,
+                     axle_speed_front_rad_s: float, axle_speed_rear_rad_s: float) -> float:
+        """C-shaft torque [N·m] that drives both axles, with the efficiency by power direction."""
+        tf = axle_torque_front_nm / self.ratio_front * self.efficiency ** (-_sign(axle_torque_front_nm * axle_speed_front_rad_s))
+        tr = axle_torque_rear_nm / self.ratio_rear * self.efficiency ** (-_sign(axle_torque_rear_nm * axle_speed_rear_rad_s))
+        return tf + tr

@@ -1,0 +1,236 @@
+"""Tyre-soil interaction (MODEL.md §4): slip, simplified Pacejka (1-D), Brixius (mobility number).
+
+Every force law here returns its value and its partial derivatives: the subsystems use the
+derivatives to couple the stiff slip dynamics across the co-simulation cut without a delay
+(see ``core.subsystems``). All functions are scalar and use ``math`` only (hot path).
+
+Sign conventions: slip i > 0 driving, < 0 braking; net traction ``F_x = f_t Fz`` (positive
+forward), rolling resistance ``F_res = f_r Fz`` (>= 0), gross traction ``F_xG = F_x + F_res``,
+rolling-resistance moment ``M_y = r F_res``, wheel torque in steady spin ``T_w = r F_xG``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+# ----------------------------------------------------------------------------- slip
+
+
+def slip_asae(wheel_speed_rad_s: float, radius_m: float, speed_m_s: float,
+              regularisation_m_s: float) -> tuple[float, float, float]:
+    """Longitudinal slip ``i = (r w - v) / |v|`` with its partials ``(i, di/dw, di/dv)``.
+
+    Regularisation near v = 0: ``|v|`` is replaced by ``D = sqrt(v^2 + v0^2)``, so i stays
+    finite at standstill (i = r w / v0) and smooth through v = 0.
+    """
+    slip_velocity = radius_m * wheel_speed_rad_s - speed_m_s
+    d = math.sqrt(speed_m_s * speed_m_s + regularisation_m_s * regularisation_m_s)
+    i = slip_velocity / d
+    di_dw = radius_m / d
+    di_dv = -1.0 / d - slip_velocity * speed_m_s / (d * d * d)
+    return i, di_dw, di_dv
+
+
+def slip_istvs(wheel_speed_rad_s: float, radius_m: float, speed_m_s: float,
+               regularisation_m_s: float) -> tuple[float, float, float]:
+    """ISTVS slip: ``(r w - v)/(r w)`` driving, ``(r w - v)/v`` braking (i.e. minus the skid
+    ``(v - r w)/v``), with partials. The denominator is the larger of |r w| and |v|, regularised
+    as ``sqrt(x^2 + v0^2)``; i is then bounded by 1 in magnitude in both directions.
+    """
+    vw = radius_m * wheel_speed_rad_s
+    slip_velocity = vw - speed_m_s
+    v0sq = regularisation_m_s * regularisation_m_s
+    if abs(vw) >= abs(speed_m_s):      # driving: denominator r w
+        d = math.sqrt(vw * vw + v0sq)
+        i = slip_velocity / d
+        dd_dvw = vw / d
+        di_dw = radius_m * (1.0 / d - slip_velocity * dd_dvw / (d * d))
+        di_dv = -1.0 / d
+    else:                                # braking: denominator v
+        d = math.sqrt(speed_m_s * speed_m_s + v0sq)
+        i = slip_velocity / d
+        di_dw = radius_m / d
+        di_dv = -1.0 / d - slip_velocity * speed_m_s / (d * d * d)
+    return i, di_dw, di_dv
+
+
+SLIP_DEFINITIONS = {"asae": slip_asae, "istvs": slip_istvs}
+
+# ----------------------------------------------------------------------------- simplified Pacejka
+
+
+@dataclass(frozen=True)
+class SimplifiedPacejka:
+    """1-D wheel (MODEL.md §4.1): ``f_t = D sin(C arctan(B i))``.
+
+    ``C = 2 (1 - arcsin(mu_f/mu_s)/pi) lambda_Cx``, ``D = mu_s lambda_mux mu``,
+    ``B = BCD / (C D)``; no shifts, so f_t(0) = 0.
+    ``f_r = q_Sy1 + q_Sy3 |V/V_ref| + q_Sy4 (V/V_ref)^4``.
+    """
+
+    bcd: float
+    mu_s: float
+    mu_f: float
+    mu: float
+    lambda_cx: float
+    lambda_mux: float
+    q_sy1: float
+    q_sy3: float
+    q_sy4: float
+    v_ref_m_s: float
+
+    def __post_init__(self) -> None:
+        if not self.mu_f < self.mu_s:
+            raise ValueError(f"mu_f ({self.mu_f}) must be below mu_s ({self.mu_s})")
+        c = 2.0 * (1.0 - math.asin(self.mu_f / self.mu_s) / math.pi) * self.lambda_cx
+        d = self.mu_s * self.lambda_mux * self.mu
+        object.__setattr__(self, "shape_c", c)
+        object.__setattr__(self, "peak_d", d)
+        object.__setattr__(self, "stiffness_b", self.bcd / (c * d))
+
+    def traction(self, slip: float) -> tuple[float, float]:
+        """``(f_t, df_t/di)`` at slip i."""
+        b, c, d = self.stiffness_b, self.shape_c, self.peak_d
+        x = b * slip
+        phase = c * math.atan(x)
+        return d * math.sin(phase), d * math.cos(phase) * c * b / (1.0 + x * x)
+
+    def resistance(self, speed_m_s: float) -> tuple[float, float]:
+        """``(f_r, df_r/dV)`` at wheel-centre speed V [m/s]."""
+        q = speed_m_s / self.v_ref_m_s
+        fr = self.q_sy1 + self.q_sy3 * abs(q) + self.q_sy4 * q ** 4
+        dfr = (self.q_sy3 * math.copysign(1.0, q) + 4.0 * self.q_sy4 * q ** 3) / self.v_ref_m_s
+        return fr, dfr
+
+# ----------------------------------------------------------------------------- Brixius
+
+
+def mobility_number(cone_index_pa: float, width_m: float, diameter_m: float, section_height_m: float,
+                    normal_load_n: float, deflection_m: float) -> float:
+    """Brixius mobility number ``B_N = (CI b d / Fz) (1 + 5 delta/h) / (1 + 3 b/d)`` [-]."""
+    return (cone_index_pa * width_m * diameter_m / normal_load_n) \
+        * (1.0 + 5.0 * deflection_m / section_height_m) / (1.0 + 3.0 * width_m / diameter_m)
+
+
+@dataclass(frozen=True)
+class Brixius:
+    """Brixius traction and motion resistance (MODEL.md §4.2), coefficients selectable.
+
+    ``f_gross = G (1 - e^(-g_b B_N)) S(i) + g_0``, ``S(i) = sgn(i) (1 - e^(-g_s |i|))``,
+    ``f_r = r_b / B_N + r_s |i| / sqrt(B_N) + r_0``, ``f_t = f_gross - f_r``.
+    With G, g_b, g_s, g_0, r_b, r_s, r_0 = 0.88, 0.08, 7, 0.03, 1.2, 0.5, 0.03 this is the
+    reference model's ``f_t = 0.88(1-e^(-0.08 B_N))(1-e^(-7i)) - (1.2/B_N + 0.5 i/sqrt(B_N))``;
+    0.88, 0.1, 7.5, 0.04, 1.0, 0.5, 0.04 is ASABE D497.
+
+    Braking (i < 0): S is extended as an odd function, so the gross force reverses with slip and
+    stays bounded (the exponential of the forward formula would grow without bound), and the
+    slip term of the resistance uses |i| (motion resistance grows with slip either way). Both
+    are continuous at i = 0; S is also continuously differentiable there.
+    """
+
+    gross_max: float
+    mobility_rate: float
+    slip_rate: float
+    gross_offset: float
+    resistance_mobility: float
+    resistance_slip: float
+    resistance_offset: float
+
+    def coefficients(self, slip: float, mobility: float) -> tuple[float, float, float, float]:
+        """``(f_t, f_r, df_t/di, df_r/di)`` at slip i and mobility number B_N."""
+        level = self.gross_max * (1.0 - math.exp(-self.mobility_rate * mobility))
+        e = math.exp(-self.slip_rate * abs(slip))
+        shape = math.copysign(1.0 - e, slip)
+        dshape = self.slip_rate * e
+        root = math.sqrt(mobility)
+        fr = self.resistance_mobility / mobility + self.resistance_slip * abs(slip) / root + self.resistance_offset
+        dfr = self.resistance_slip * math.copysign(1.0, slip) / root if slip != 0.0 else 0.0
+        gross = level * shape + self.gross_offset
+        return gross - fr, fr, level * dshape - dfr, dfr
+
+# ----------------------------------------------------------------------------- axle contact
+
+
+@dataclass(frozen=True)
+class TyreGeometry:
+    """One tyre size (SI). ``wheels`` tyres of this size share an axle's normal load equally."""
+
+    rolling_radius_m: float
+    section_width_m: float
+    section_height_m: float
+    unloaded_diameter_m: float
+    vertical_stiffness_n_per_m: float
+    wheels: int = 2
+
+
+@dataclass(frozen=True)
+class AxleContact:
+    """Contact forces of one axle (sum over its wheels) and their partial derivatives.
+
+    The partials are with respect to the axle's wheel speed w [rad/s] and the wheel-centre
+    speed v [m/s]; ``mobility`` and ``deflection_m`` are per wheel (NaN where the variant
+    has no such quantity).
+    """
+
+    fx_n: float
+    fres_n: float
+    slip: float
+    ft: float
+    fr: float
+    mobility: float
+    deflection_m: float
+    dfx_dw: float
+    dfx_dv: float
+    dfres_dw: float
+    dfres_dv: float
+
+
+class PacejkaContact:
+    """Axle contact with the simplified Pacejka wheel (``tyre.simplified_pacejka``)."""
+
+    has_mobility = False
+
+    def __init__(self, law: SimplifiedPacejka, slip_definition: str, regularisation_m_s: float):
+        self.law = law
+        self.slip = SLIP_DEFINITIONS[slip_definition]
+        self.v0 = regularisation_m_s
+
+    def axle(self, geom: TyreGeometry, wheel_speed_rad_s: float, speed_m_s: float,
+             normal_load_n: float) -> AxleContact:
+        """Forces on an axle with total normal load ``normal_load_n``."""
+        i, di_dw, di_dv = self.slip(wheel_speed_rad_s, geom.rolling_radius_m, speed_m_s, self.v0)
+        ft, dft = self.law.traction(i)
+        fr, dfr_dv = self.law.resistance(speed_m_s)
+        fz = normal_load_n
+        return AxleContact(ft * fz, fr * fz, i, ft, fr, math.nan,
+                           normal_load_n / geom.wheels / geom.vertical_stiffness_n_per_m,
+                           dft * di_dw * fz, dft * di_dv * fz, 0.0, dfr_dv * fz)
+
+
+class BrixiusContact:
+    """Axle contact with Brixius traction/resistance (``tyre.brixius``).
+
+    With the 1-D body the tyre deflection is static: ``delta = Fz_wheel / k_z``.
+    """
+
+    has_mobility = True
+
+    def __init__(self, law: Brixius, slip_definition: str, regularisation_m_s: float, cone_index_pa: float):
+        self.law = law
+        self.slip = SLIP_DEFINITIONS[slip_definition]
+        self.v0 = regularisation_m_s
+        self.cone_index_pa = cone_index_pa
+
+    def axle(self, geom: TyreGeometry, wheel_speed_rad_s: float, speed_m_s: float,
+             normal_load_n: float) -> AxleContact:
+        """Forces on an axle with total normal load ``normal_load_n``."""
+        i, di_dw, di_dv = self.slip(wheel_speed_rad_s, geom.rolling_radius_m, speed_m_s, self.v0)
+        fz_wheel = normal_load_n / geom.wheels
+        deflection = fz_wheel / geom.vertical_stiffness_n_per_m
+        bn = mobility_number(self.cone_index_pa, geom.section_width_m, geom.unloaded_diameter_m,
+                             geom.section_height_m, fz_wheel, deflection)
+        ft, fr, dft, dfr = self.law.coefficients(i, bn)
+        fz = normal_load_n
+        return AxleContact(ft * fz, fr * fz, i, ft, fr, bn, deflection,
+                           dft * di_dw * fz, dft * di_dv * fz, dfr * di_dw * fz, dfr * di_dv * fz)
