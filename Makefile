@@ -1,0 +1,32 @@
+# Two commands for a fresh machine: `make demo` and `make test` (both create the virtualenv).
+# DDS stays on this machine: every rclpy process started from here inherits LOCALHOST discovery.
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+export PYTHONDONTWRITEBYTECODE = 1
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY      = $(VENV)/bin/python
+STAMP   = $(VENV)/.installed
+
+.PHONY: demo test bench venv clean
+
+venv: $(STAMP)
+
+$(STAMP): setup.py setup.cfg package.xml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[ros,test]'
+	touch $(STAMP)
+
+demo: venv
+	mkdir -p out
+	$(VENV)/bin/tractor-sim run config/scenarios/plough_1d.yaml --json out/plough_1d.json --timeseries out/plough_1d.csv
+
+test: venv
+	$(PY) -m pytest -q test
+
+bench: venv
+	$(PY) bench/bench_inprocess.py
+
+clean:
+	rm -rf $(VENV) out build *.egg-info

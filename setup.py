@@ -1,0 +1,43 @@
+"""ament_python package: `pip install .` for a plain virtualenv, `colcon build` in a ROS workspace."""
+
+import os
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "tractor_sim_ros"
+
+
+def data_files():
+    files = [
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", sorted(f for f in glob("config/*") if os.path.isfile(f))),
+        ("share/" + PACKAGE + "/config/scenarios", sorted(glob("config/scenarios/*.yaml"))),
+    ]
+    return files
+
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "bench"]),
+    data_files=data_files(),
+    python_requires=">=3.10",
+    install_requires=["numpy>=1.24", "scipy>=1.10", "pyyaml>=6"],
+    extras_require={
+        "ros": ["ros-jazzy-rclpy", "ros-jazzy-common-interfaces", "ros-jazzy-rosgraph-msgs",
+                "ros-jazzy-rmw-fastrtps-cpp"],
+        "test": ["pytest>=7"],
+    },
+    zip_safe=True,
+    maintainer="tractor_sim_ros maintainers",
+    description="Virtual agricultural tractor as ROS 2 nodes in /clock lockstep",
+    license="Apache-2.0",
+    tests_require=["pytest"],
+    entry_points={
+        "console_scripts": [
+            "tractor-sim = tractor_sim_ros.cli:main",
+        ],
+    },
+)

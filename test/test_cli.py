@@ -1,0 +1,183 @@
+"""`tractor-sim run`: outputs, and every bad-input case gives one clear line and exit code 2."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from conftest import CONFIG, ROOT, SCENARIOS
+from tractor_sim_ros.cli import main
+
+SCENARIO = os.path.join(SCENARIOS, "plough_1d.yaml")
+JSON_KEYS = {"fuel_l_per_h", "driveline_efficiency", "distance_m", "slip_front_mean", "slip_rear_mean",
+             "duration_s", "wall_s", "real_time_factor"}
+CSV_COLUMNS = ["t_s", "engine_speed_rad_s", "engine_torque_nm", "injection_fraction", "fuel_l_per_h",
+               "vehicle_speed_m_s", "pull_n", "slip_front", "slip_rear", "fz_front_n", "fz_rear_n",
+               "fx_front_n", "fx_rear_n", "range", "p_in_w", "p_out_w"]
+
+
+def test_run_writes_json_and_timeseries(tmp_path, capsys):
+    js, ts = tmp_path / "r.json", tmp_path / "ts.csv"
+    assert main(["run", SCENARIO, "--duration", "20", "--json", str(js), "--timeseries", str(ts)]) == 0
+    table = capsys.readouterr().out
+    assert "average fuel consumption" in table and "real-time factor" in table
+    data = json.loads(js.read_text())
+    assert JSON_KEYS <= set(data)
+    assert 0.0 < data["driveline_efficiency"] < 1.0 and data["duration_s"] == pytest.approx(20.0)
+    header = ts.read_text().splitlines()[0].split(",")
+    assert header[: len(CSV_COLUMNS)] == CSV_COLUMNS
+    assert len(ts.read_text().splitlines()) == 1 + 2001
+
+
+def test_set_override_changes_the_run(tmp_path):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    assert main(["run", SCENARIO, "--duration", "20", "--quiet", "--json", str(a)]) == 0
+    assert main(["run", SCENARIO, "--duration", "20", "--quiet", "--json", str(b),
+                 "--set", "vehicle.front_ballast_kg=2000"]) == 0
+    ra, rb = json.loads(a.read_text()), json.loads(b.read_text())
+    assert ra["slip_front_mean"] != rb["slip_front_mean"]
+
+
+def test_reference_mode(tmp_path):
+    js = tmp_path / "r.json"
+    assert main(["run", SCENARIO, "--duration", "5", "--reference", "--quiet", "--json", str(js)]) == 0
+    assert json.loads(js.read_text())["mode"] == "reference"
+
+
+# ----------------------------------------------------------------------------- bad input
+@pytest.fixture
+def config_copy(tmp_path):
+    """A private copy of config/ to break."""
+    dst = tmp_path / "config"
+    shutil.copytree(CONFIG, dst)
+    return dst
+
+
+def _edit_yaml(path, edit):
+    data = yaml.safe_load(path.read_text())
+    edit(data)
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+def _bad(capsys, argv, *needles):
+    code = main(argv)
+    err = capsys.readouterr().err.strip()
+    assert code == 2, err
+    assert len(err.splitlines()) == 1, err
+    assert "Traceback" not in err
+    for needle in needles:
+        assert needle in err, f"{needle!r} not in {err!r}"
+    return err
+
+
+def test_unknown_variant_lists_valid_ones(config_copy, capsys):
+    sc = config_copy / "scenarios" / "plough_1d.yaml"
+    _edit_yaml(sc, lambda d: d["variants"].__setitem__("tyre_soil", "tyre.magic"))
+    _bad(capsys, ["run", str(sc)], "plough_1d.yaml", "variants.tyre_soil", "tyre.magic",
+         "tyre.simplified_pacejka", "tyre.brixius")
+
+
+def test_missing_parameter_key(config_copy, capsys):
+    _edit_yaml(config_copy / "tractor_t7.yaml", lambda d: d["engine"].pop("inertia_kgm2"))
+    _bad(capsys, ["run", str(config_copy / "scenarios" / "plough_1d.yaml")], "tractor_t7.yaml",
+         "engine.inertia_kgm2", "missing")
+
+
+def test_unknown_parameter_key(config_copy, capsys):
+    _edit_yaml(config_copy / "tractor_t7.yaml", lambda d: d["engine"].__setitem__("inertia_kgm3", 2.5))
+    _bad(capsys, ["run", str(config_copy / "scenarios" / "plough_1d.yaml")], "engine.inertia_kgm3",
+         "unknown", "did you mean engine.inertia_kgm2")
+
+
+def test_wrong_type(config_copy, capsys):
+    _edit_yaml(config_copy / "tractor_t7.yaml", lambda d: d["vehicle"].__setitem__("mass_kg", "heavy"))
+    _bad(capsys, ["run", str(config_copy / "scenarios" / "plough_1d.yaml")], "vehicle.mass_kg", "'heavy'")
+
+
+def test_negative_mass(config_copy, capsys):
+    _edit_yaml(config_copy / "tractor_t7.yaml", lambda d: d["vehicle"].__setitem__("mass_kg", -100))
+    _bad(capsys, ["run", str(config_copy / "scenarios" / "plough_1d.yaml")], "vehicle.mass_kg", "-100",
+         "out of range")
+
+
+def test_full_load_table_not_monotonic(config_copy, capsys):
+    def edit(d):
+        d["engine"]["full_load_torque"]["speed_rpm"][3] = 900
+    _edit_yaml(config_copy / "tractor_t7.yaml", edit)
+    _bad(capsys, ["run", str(config_copy / "scenarios" / "plough_1d.yaml")],
+         "engine.full_load_torque.speed_rpm", "increasing")
+
+
+def test_fuel_map_with_holes(config_copy, capsys):
+    fuel = config_copy / "fuel_map_6p7l_assumed.csv"
+    lines = fuel.read_text().splitlines()
+    del lines[20]
+    fuel.write_text("\n".join(lines) + "\n")
+    _bad(capsys, ["run", str(config_copy / "scenarios" / "plough_1d.yaml")], "fuel_map_6p7l_assumed.csv",
+         "holes")
+
+
+def test_missing_csv(config_copy, capsys):
+    os.remove(config_copy / "plough_100_approx.csv")
+    _bad(capsys, ["run", str(config_copy / "scenarios" / "plough_1d.yaml")], "cycle.file",
+         "plough_100_approx.csv", "not found")
+
+
+def test_malformed_csv(config_copy, capsys):
+    cyc = config_copy / "plough_100_approx.csv"
+    cyc.write_text(cyc.read_text().replace("20,0.38", "20,zero point four", 1))
+    _bad(capsys, ["run", str(config_copy / "scenarios" / "plough_1d.yaml")], "plough_100_approx.csv",
+         "not a number", "zero point four")
+
+
+def test_cycle_time_not_increasing(config_copy, capsys):
+    cyc = config_copy / "plough_100_approx.csv"
+    cyc.write_text(cyc.read_text().replace("40,0.38", "15,0.38", 1))
+    _bad(capsys, ["run", str(config_copy / "scenarios" / "plough_1d.yaml")], "plough_100_approx.csv",
+         "time_s not strictly increasing")
+
+
+def test_set_unknown_key(capsys):
+    _bad(capsys, ["run", SCENARIO, "--set", "vehicle.front_balast_kg=1500"], "--set",
+         "vehicle.front_balast_kg", "did you mean vehicle.front_ballast_kg")
+
+
+def test_set_bad_value(capsys):
+    _bad(capsys, ["run", SCENARIO, "--set", "vehicle.front_ballast_kg=-5"], "vehicle.front_ballast_kg", "-5")
+
+
+def test_set_without_equals(capsys):
+    _bad(capsys, ["run", SCENARIO, "--set", "vehicle.front_ballast_kg"], "KEY=VALUE")
+
+
+def test_malformed_yaml(config_copy, capsys):
+    sc = config_copy / "scenarios" / "plough_1d.yaml"
+    sc.write_text("name: [unclosed\n")
+    _bad(capsys, ["run", str(sc)], "plough_1d.yaml", "malformed YAML")
+
+
+def test_missing_scenario(tmp_path, capsys):
+    _bad(capsys, ["run", str(tmp_path / "nope.yaml")], "nope.yaml", "not found")
+
+
+def test_bad_step(capsys):
+    _bad(capsys, ["run", SCENARIO, "--step", "0.5"], "step")
+
+
+def test_console_script_exit_code_and_no_traceback():
+    """Through a real process: exit code 2 and a single line on stderr."""
+    proc = subprocess.run([sys.executable, "-m", "tractor_sim_ros.cli", "run", SCENARIO, "--set", "nope.key=1"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().startswith("tractor-sim: error:") and "Traceback" not in proc.stderr
+
+
+def test_help_explains_every_option():
+    proc = subprocess.run([sys.executable, "-m", "tractor_sim_ros.cli", "run", "--help"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60)
+    for option in ("--set", "--duration", "--step", "--reference", "--json", "--timeseries"):
+        assert option in proc.stdout
