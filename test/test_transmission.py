@@ -1,0 +1,486 @@
+"""Unit tests of the power-split CVT and its controller (MODEL.md §2).
+
+``PowerSplitCVT`` (``models.cvt`` built from ``config/scenarios/plough_1d.yaml``):
+
+* Willis equation ``w_S - w_P = -k (w_R - w_P)`` for the input stage (ring at ``i_m w_e``,
+  ring/sun ratio k1 of the config) and for every output ring (its ``ring_sun_ratio``), with the
+  carrier speed from the F1 ``RangeGear`` (a, b), at random settings and engine speeds;
+* synchronous layout: ratio continuous at F1/F2, F2/F3, F3/F4, R1/R2; sweep direction alternates;
+  F1 reaches zero output speed at u = -1 (power zero) with zero output power and a finite input
+  torque under a large output torque; range end speeds equal the configured ones;
+  ``setting_for_ratio`` inverts ``speed_ratio``;
+* power balance ``P_in = P_out + losses`` (to ~1e-9 relative) at random points of every range,
+  including recirculation (negative hydrostatic power) and overrun (negative output torque);
+  every loss >= 0;
+* full-load driveline efficiency at rated engine speed in F1 at 6, 7, 8 km/h inside the
+  configured target band;
+* ``HydroUnit.calibrated`` reproduces the given efficiencies at its nominal point.
+
+``CvtController``: shifts only at the synchronous point and after the dwell time; hysteresis
+stops hunting; the droop limiter cuts the ratio factor below the droop limit and restores it
+above; the pump rate limit holds.
+"""
+
+import math
+import os
+import random
+
+import pytest
+import yaml
+from scipy.optimize import brentq
+
+from tractor_sim_ros.core.scenario import load_scenario
+from tractor_sim_ros.models.cvt_controller import CvtController
+from tractor_sim_ros.models.transmission import HydroUnit
+
+CONFIG = os.path.join(os.path.dirname(__file__), "..", "config")
+SCENARIO = os.path.join(CONFIG, "scenarios", "plough_1d.yaml")
+RPM = 2.0 * math.pi / 60.0
+CC = 1e-6 / (2.0 * math.pi)        # cm^3/rev -> m^3/rad
+ALL_RANGES = (1, 2, 3, 4, -1, -2)
+
+
+@pytest.fixture(scope="module")
+def models():
+    return load_scenario(SCENARIO).build()
+
+
+@pytest.fixture(scope="module")
+def cvt(models):
+    return models.cvt
+
+
+@pytest.fixture(scope="module")
+def raw():
+    """The parameter file as written (units in the key names)."""
+    with open(os.path.join(CONFIG, "tractor_t7.yaml"), encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+def rated_speed(raw):
+    return raw["engine"]["rated_speed_rpm"] * RPM
+
+
+# ----------------------------------------------------------------------------- kinematics
+def test_sun_and_input_ring_speeds_from_config(cvt, raw):
+    tr = raw["transmission"]
+    s = tr["kinematic_displacement_limit"] * (tr["pump_max_displacement_cc"] / tr["motor_displacement_cc"]) \
+        * tr["pump_gear_ratio"] * tr["motor_to_sun_ratio"]
+    i_m = s / tr["planetary_stage1_ring_sun_ratio"]
+    rng = random.Random(1)
+    for _ in range(50):
+        u, w_e = rng.uniform(-1, 1), rng.uniform(80, 230)
+        op = cvt.operating_point(1, u, w_e, 1000.0)
+        assert op.sun_speed_rad_s == pytest.approx(s * u * w_e, rel=1e-12, abs=1e-12 * w_e)
+        assert op.ring_input_speed_rad_s == pytest.approx(i_m * w_e, rel=1e-12)
+
+
+def test_willis_every_stage(cvt, raw):
+    k1 = raw["transmission"]["planetary_stage1_ring_sun_ratio"]
+    carrier = cvt.ranges[1]
+    assert carrier.ring_sun_ratio == k1
+    rng = random.Random(2)
+    for _ in range(200):
+        u, w_e = rng.uniform(-1, 1), rng.uniform(80, 230)
+        ref = cvt.operating_point(1, u, w_e, 500.0)
+        w_s, w_r1 = ref.sun_speed_rad_s, ref.ring_input_speed_rad_s
+        w_p = carrier.a * w_s + carrier.b * w_r1
+        tol = 1e-12 * w_e
+        # input stage: sun S, ring R1 driven by the engine, carrier P
+        assert (w_s - w_p) == pytest.approx(-k1 * (w_r1 - w_p), abs=tol)
+        for index in ALL_RANGES:
+            rg = cvt.ranges[index]
+            op = cvt.operating_point(index, u, w_e, 500.0)
+            assert op.sun_speed_rad_s == ref.sun_speed_rad_s
+            assert op.ring_input_speed_rad_s == ref.ring_input_speed_rad_s
+            w_m = op.member_speed_rad_s
+            if rg.member == "carrier":
+                assert w_m == pytest.approx(w_p, abs=tol)
+            else:
+                # output ring of ratio k on the shared sun and carrier
+                assert (w_s - w_p) == pytest.approx(-rg.ring_sun_ratio * (w_m - w_p), abs=tol)
+            # C shaft through the range gear, consistent with speed_ratio
+            assert op.output_speed_rad_s == pytest.approx(w_m / rg.gear, abs=tol)
+            assert op.output_speed_rad_s == pytest.approx(cvt.speed_ratio(index, u) * w_e, abs=tol)
+
+
+@pytest.mark.parametrize("lower, upper", [(1, 2), (2, 3), (3, 4), (-1, -2)])
+def test_ratio_continuous_at_range_boundaries(cvt, lower, upper):
+    u_end = cvt.range_bounds(lower)[1]
+    u_start = cvt.range_bounds(upper)[0]
+    assert u_end == u_start           # the shift happens at a common end point of u
+    n_low, n_up = cvt.speed_ratio(lower, u_end), cvt.speed_ratio(upper, u_start)
+    assert n_low == pytest.approx(n_up, rel=1e-12)
+    assert cvt.range_bounds(lower)[3] == pytest.approx(cvt.range_bounds(upper)[2], rel=1e-12)
+
+
+def test_sweep_direction_alternates(cvt):
+    forward = [cvt.ranges[j] for j in (1, 2, 3, 4)]
+    assert [rg.sweep for rg in forward] == [1, -1, 1, -1]
+    assert [cvt.ranges[j].sweep for j in (-1, -2)] == [1, -1]
+    for index in ALL_RANGES:
+        rg = cvt.ranges[index]
+        # |N| rises along u in the sweep direction
+        d = abs(cvt.speed_ratio(index, 1.0)) - abs(cvt.speed_ratio(index, -1.0))
+        assert math.copysign(1, d) == rg.sweep
+        u0, u1, n0, n1 = cvt.range_bounds(index)
+        assert (u0, u1) == ((-1.0, 1.0) if rg.sweep > 0 else (1.0, -1.0))
+        assert abs(n1) > abs(n0)
+    # clutches alternate: A on the odd forward ranges, B on the even ones
+    assert [rg.clutch for rg in forward] == ["A", "B", "A", "B"]
+    # reverse ranges turn the C shaft backwards
+    for index in (-1, -2):
+        assert cvt.speed_ratio(index, 0.3) < 0.0
+
+
+def test_power_zero_in_f1(cvt):
+    w_e = 1800 * RPM
+    assert abs(cvt.speed_ratio(1, -1.0)) <= 1e-15
+    t_c = 20000.0                     # large tractive effort at standstill
+    op = cvt.operating_point(1, -1.0, w_e, t_c)
+    assert abs(op.output_speed_rad_s) <= 1e-12 * w_e
+    assert abs(op.p_out_w) <= 1e-12 * t_c * w_e
+    assert math.isfinite(op.input_torque_nm)
+    assert math.isfinite(op.pressure_pa)
+    # the engine supplies only losses: positive power, finite torque
+    assert op.p_in_w > 0.0
+    assert op.input_torque_nm > 0.0
+    # F1 rises from zero: just above u = -1 the tractor moves forward
+    assert cvt.speed_ratio(1, -0.99) > 0.0
+
+
+@pytest.mark.parametrize("index", [1, 2, 3, 4])
+def test_range_end_speeds_equal_config(cvt, raw, index):
+    tr = raw["transmission"]
+    w_e = rated_speed(raw)
+    r_rear = raw["tyres"]["rear"]["rolling_radius_m"]
+    n_end = cvt.range_bounds(index)[3]
+    v_kmh = n_end * w_e / tr["final_drive_ratio_rear"] * r_rear * 3.6
+    assert v_kmh == pytest.approx(tr["forward_range_end_speeds_kmh"][index - 1], rel=1e-12)
+
+
+def test_reverse_r1_end_speed_equals_config(cvt, raw):
+    tr = raw["transmission"]
+    n_end = cvt.range_bounds(-1)[3]
+    v_kmh = n_end * rated_speed(raw) / tr["final_drive_ratio_rear"] * raw["tyres"]["rear"]["rolling_radius_m"] * 3.6
+    assert v_kmh == pytest.approx(-tr["reverse_r1_end_speed_kmh"], rel=1e-12)
+
+
+def test_setting_for_ratio_inverts_speed_ratio(cvt):
+    rng = random.Random(3)
+    for index in ALL_RANGES:
+        for _ in range(50):
+            u = rng.uniform(-1, 1)
+            n = cvt.speed_ratio(index, u)
+            assert cvt.setting_for_ratio(index, n) == pytest.approx(u, abs=1e-12)
+            assert cvt.speed_ratio(index, cvt.setting_for_ratio(index, n)) == pytest.approx(n, rel=1e-12,
+                                                                                           abs=1e-15)
+
+
+# ----------------------------------------------------------------------------- power balance
+def _check_balance(op):
+    losses = (op.loss_mesh_w, op.loss_pump_w, op.loss_motor_w, op.loss_drag_w)
+    scale = abs(op.p_in_w) + abs(op.p_out_w) + sum(abs(x) for x in losses)
+    residual = op.p_in_w - (op.p_out_w + sum(losses))
+    assert abs(residual) <= 1e-9 * scale, (op, residual)
+    assert abs(residual) <= 1e-3 * scale
+    for x in losses:
+        assert x >= -1e-12 * scale, op
+    return scale
+
+
+def test_power_balance_random_points(cvt):
+    rng = random.Random(4)
+    seen_recirculation = seen_overrun = 0
+    for index in ALL_RANGES:
+        for _ in range(300):
+            u = rng.uniform(-1, 1)
+            w_e = rng.uniform(80, 230)
+            t_c = rng.uniform(-3000.0, 8000.0)
+            op = cvt.operating_point(index, u, w_e, t_c)
+            _check_balance(op)
+            assert op.p_in_w == pytest.approx(op.input_torque_nm * w_e, rel=1e-12)
+            assert op.p_out_w == pytest.approx(t_c * op.output_speed_rad_s, rel=1e-12, abs=1e-9)
+            seen_recirculation += op.hydro_power_w < 0.0
+            seen_overrun += op.p_out_w < 0.0
+    assert seen_recirculation > 50 and seen_overrun > 50
+
+
+def test_power_balance_recirculation_in_f1(cvt):
+    """u < 0 in F1 with a driving load: the hydrostatic path carries power backwards."""
+    rng = random.Random(5)
+    for _ in range(100):
+        u, w_e, t_c = rng.uniform(-0.99, -0.05), rng.uniform(120, 220), rng.uniform(200.0, 8000.0)
+        op = cvt.operating_point(1, u, w_e, t_c)
+        assert op.hydro_power_w < 0.0
+        assert op.p_out_w > 0.0
+        _check_balance(op)
+
+
+def test_power_balance_overrun_every_range(cvt):
+    rng = random.Random(6)
+    for index in ALL_RANGES:
+        for _ in range(50):
+            u, w_e = rng.uniform(-0.95, 0.95), rng.uniform(80, 230)
+            # torque against the C-shaft rotation (reverse ranges turn it backwards)
+            t_c = -math.copysign(rng.uniform(10.0, 4000.0), cvt.speed_ratio(index, u))
+            op = cvt.operating_point(index, u, w_e, t_c)
+            assert op.p_out_w < 0.0
+            _check_balance(op)
+
+
+def test_power_balance_neutral(cvt):
+    op = cvt.operating_point(0, 0.4, 190.0, 1234.0)
+    assert op.p_out_w == 0.0 and op.output_speed_rad_s == 0.0
+    _check_balance(op)
+    assert op.p_in_w == pytest.approx(op.loss_drag_w, rel=1e-12)
+
+
+def test_mesh_loss_by_power_direction(cvt, raw):
+    eta = raw["transmission"]["mesh_efficiency"]
+    op = cvt.operating_point(3, 0.2, 190.0, 1500.0)
+    assert op.loss_mesh_w == pytest.approx(op.p_out_w * (1.0 / eta - 1.0), rel=1e-12)
+    op = cvt.operating_point(3, 0.2, 190.0, -1500.0)
+    assert op.loss_mesh_w == pytest.approx(-op.p_out_w * (1.0 - eta), rel=1e-12)
+
+
+# ----------------------------------------------------------------------------- full-load efficiency
+def full_load_efficiency(models, raw, v_kmh):
+    cvt, engine = models.cvt, models.engine
+    w_e = rated_speed(raw)
+    # full-load torque at the rated speed straight from the table
+    flt = raw["engine"]["full_load_torque"]
+    t_engine = flt["torque_nm"][flt["speed_rpm"].index(raw["engine"]["rated_speed_rpm"])]
+    assert engine.full_load_torque(w_e) == pytest.approx(t_engine, rel=1e-12)
+    tr = raw["transmission"]
+    n = (v_kmh / 3.6) * tr["final_drive_ratio_rear"] / (raw["tyres"]["rear"]["rolling_radius_m"] * w_e)
+    index = 1 if n <= cvt.range_bounds(1)[3] * (1 + 1e-12) else (2 if n <= cvt.range_bounds(2)[3] else 3)
+    u = cvt.setting_for_ratio(index, n)
+    t_c = brentq(lambda t: cvt.input_torque(index, u, w_e, t) - t_engine, 0.0, 1e5, xtol=1e-10, rtol=1e-14)
+    op = cvt.operating_point(index, u, w_e, t_c)
+    assert op.input_torque_nm == pytest.approx(t_engine, rel=1e-9)
+    return index, op.p_out_w / op.p_in_w
+
+
+@pytest.mark.parametrize("v_kmh", [6.0, 7.0, 8.0])
+def test_full_load_driveline_efficiency_in_target_band(models, raw, v_kmh):
+    lo, hi = raw["transmission"]["full_load_driveline_efficiency_target"]
+    index, eta = full_load_efficiency(models, raw, v_kmh)
+    assert index == 1
+    print(f"full-load driveline efficiency at {v_kmh:g} km/h (F{index}): {eta:.4f}")
+    assert lo <= eta <= hi
+
+
+def test_full_load_driveline_efficiency_other_speeds_printed(models, raw):
+    """Information only (not asserted): the efficiency over the working speed band."""
+    for v in (3.0, 4.0, 5.0, 9.0, 10.0, 12.0):
+        index, eta = full_load_efficiency(models, raw, v)
+        print(f"full-load driveline efficiency at {v:g} km/h (F{index}): {eta:.4f}")
+        assert 0.0 < eta < 1.0
+
+
+# ----------------------------------------------------------------------------- hydrostatic units
+def test_hydro_unit_calibrated_reproduces_efficiencies(models, raw):
+    h = raw["transmission"]["hydro_unit_efficiency_at_nominal"]
+    v_max = raw["transmission"]["pump_max_displacement_cc"] * CC
+    dp = h["nominal_pressure_bar"] * 1e5
+    w = h["nominal_speed_rpm"] * RPM
+    units = [HydroUnit.calibrated(v_max, h["volumetric"], h["hydromechanical"], dp, w,
+                                  h["coulomb_share_of_torque_loss"]),
+             models.cvt.pump, models.cvt.motor]
+    for unit in units:
+        assert unit.v_max_m3_per_rad == pytest.approx(v_max, rel=1e-12)
+        eta_v = 1.0 - unit.k_leak_m3_per_s_pa * dp / (unit.v_max_m3_per_rad * w)
+        eta_hm = 1.0 - unit.friction_torque(dp, w) / (unit.v_max_m3_per_rad * dp)
+        assert eta_v == pytest.approx(h["volumetric"], abs=1e-12)
+        assert eta_hm == pytest.approx(h["hydromechanical"], abs=1e-12)
+        # the Coulomb share of the torque loss at nominal
+        coulomb = unit.c_coulomb * unit.v_max_m3_per_rad * dp
+        total = (1.0 - h["hydromechanical"]) * unit.v_max_m3_per_rad * dp
+        assert coulomb == pytest.approx(h["coulomb_share_of_torque_loss"] * total, rel=1e-12)
+
+
+@pytest.mark.parametrize("eta_v, eta_hm, share", [(0.95, 0.92, 0.0), (0.99, 0.85, 1.0), (0.9, 0.9, 0.5)])
+def test_hydro_unit_calibrated_other_values(eta_v, eta_hm, share):
+    v_max, dp, w = 100.0 * CC, 350e5, 300.0
+    unit = HydroUnit.calibrated(v_max, eta_v, eta_hm, dp, w, share)
+    assert 1.0 - unit.k_leak_m3_per_s_pa * dp / (v_max * w) == pytest.approx(eta_v, abs=1e-12)
+    assert 1.0 - unit.friction_torque(dp, w) / (v_max * dp) == pytest.approx(eta_hm, abs=1e-12)
+
+
+# ----------------------------------------------------------------------------- controller
+def make_controller(models, raw, target_kmh, **over):
+    tcu = raw["tcu"]
+    kw = dict(target_speed_m_s=target_kmh / 3.6, engine_speed_request_rad_s=rated_speed(raw),
+              rear_radius_m=raw["tyres"]["rear"]["rolling_radius_m"],
+              rear_final_ratio=raw["transmission"]["final_drive_ratio_rear"],
+              droop_limit_rad_s=tcu["engine_droop_limit_rpm"] * RPM, droop_gain_per_s=tcu["droop_gain_per_s"],
+              min_ratio_factor=tcu["min_ratio_factor"], pump_rate_limit_per_s=tcu["pump_rate_limit_per_s"],
+              shift_hysteresis=tcu["shift_hysteresis"], shift_dwell_s=tcu["shift_dwell_s"])
+    kw.update(over)
+    return CvtController(models.cvt, **kw)
+
+
+def test_new_controller_matches_config(models, raw):
+    ctl = models.new_controller()
+    ref = make_controller(models, raw, raw["cycle"]["target_ground_speed_kmh"])
+    for key in ("target_speed_m_s", "engine_speed_request_rad_s", "speed_to_ratio", "droop_limit_rad_s",
+                "droop_gain", "min_ratio_factor", "rate_limit", "hysteresis", "dwell_s"):
+        assert getattr(ctl, key) == pytest.approx(getattr(ref, key), rel=1e-12), key
+
+
+def test_desired_ratio_formula(models, raw):
+    ctl = make_controller(models, raw, 7.0)
+    w_e = 1750 * RPM
+    expected = (7.0 / 3.6) * raw["transmission"]["final_drive_ratio_rear"] \
+        / (raw["tyres"]["rear"]["rolling_radius_m"] * w_e)
+    assert ctl.desired_ratio(w_e) == pytest.approx(expected, rel=1e-12)
+
+
+def run_controller(ctl, speeds, period):
+    """Feed engine speeds; return (range before, pump before, time in range before, command) per sample."""
+    log = []
+    for k, w in enumerate(speeds):
+        before = (ctl.range_index, ctl.pump_setting, ctl.time_in_range_s)
+        cmd = ctl.update(k * period, period, w)
+        log.append((before, cmd))
+    return log
+
+
+def test_upshift_only_at_synchronous_point(models, raw):
+    """Target in F2, start at the bottom of F1 with the dwell long satisfied."""
+    cvt = models.cvt
+    ctl = make_controller(models, raw, 12.0)
+    w_e, h = rated_speed(raw), 0.01
+    ctl.range_index, ctl.pump_setting, ctl.time_in_range_s = 1, -1.0, 100.0
+    log = run_controller(ctl, [w_e] * 300, h)
+    shifts = [k for k, (b, c) in enumerate(log) if c.range_index != b[0]]
+    assert len(shifts) == 1
+    k = shifts[0]
+    (rng_before, pump_before, _), cmd = log[k]
+    assert (rng_before, cmd.range_index) == (1, 2)
+    assert pump_before == cvt.range_bounds(1)[1] == 1.0          # exactly at the range end
+    for (r, p, _), _c in log[:k]:
+        assert r == 1 and p < 1.0
+    # synchronous: same ratio before and after the shift
+    assert cvt.speed_ratio(1, pump_before) == pytest.approx(cvt.speed_ratio(2, pump_before), rel=1e-12)
+    # clutch handover A -> B
+    assert log[k - 1][1].clutch_a and not log[k - 1][1].clutch_b
+    assert cmd.clutch_b and not cmd.clutch_a
+    # after the shift u moves from +1 toward the F2 setting of 12 km/h, without a jump
+    n_star = ctl.desired_ratio(w_e)
+    assert log[-1][1].pump_setting == pytest.approx(cvt.setting_for_ratio(2, n_star), abs=1e-12)
+
+
+def test_upshift_waits_for_dwell(models, raw):
+    cvt = models.cvt
+    dwell = raw["tcu"]["shift_dwell_s"]
+    assert dwell > 0.2
+    ctl = make_controller(models, raw, 12.0)
+    w_e, h = rated_speed(raw), 0.01
+    ctl.range_index, ctl.pump_setting, ctl.time_in_range_s = 1, 0.95, 0.0   # reaches u = 1 in ~0.04 s
+    log = run_controller(ctl, [w_e] * 200, h)
+    shifts = [k for k, (b, c) in enumerate(log) if c.range_index != b[0]]
+    assert len(shifts) == 1
+    k = shifts[0]
+    t_shift = (k + 1) * h            # time in range counted at that sample
+    assert dwell - 1e-9 <= t_shift <= dwell + h + 1e-9
+    # at the end of F1 well before the dwell was over, no shift
+    at_end = [j for j, (b, c) in enumerate(log) if b[1] == 1.0]
+    assert at_end and at_end[0] * h < 0.2 * dwell
+    assert log[k][0][1] == cvt.range_bounds(1)[1]
+
+
+def test_hysteresis_prevents_hunting(models, raw):
+    """Desired ratio oscillating within +-1 % of the F1/F2 boundary (hysteresis 3 %)."""
+    cvt = models.cvt
+    hyst = raw["tcu"]["shift_hysteresis"]
+    assert hyst > 0.015
+    ctl = make_controller(models, raw, 8.0)       # F1 end speed: N* = N1_end at rated speed
+    w_r, h = rated_speed(raw), 0.01
+    assert ctl.desired_ratio(w_r) == pytest.approx(cvt.range_bounds(1)[3], rel=1e-12)
+    ctl.initialise(w_r * 1.02)
+    assert ctl.range_index == 1
+    speeds = [w_r * (1.0 + 0.01 * math.sin(2 * math.pi * 0.5 * k * h)) for k in range(3000)]
+    log = run_controller(ctl, speeds, h)
+    assert sum(c.range_index != b[0] for b, c in log) == 0
+    # one clear excursion above (ratio +5 %) shifts up once; then +-1 % around: no more shifts
+    speeds = [w_r / 1.05] * 300 + [w_r * (1.0 + 0.01 * math.sin(2 * math.pi * 0.5 * k * h)) for k in range(3000)]
+    log = run_controller(ctl, speeds, h)
+    assert sum(c.range_index != b[0] for b, c in log) == 1
+    assert ctl.range_index == 2
+    # the speeds stayed above the droop limit: the limiter never acted
+    assert all(c.ratio_factor == 1.0 for _b, c in log)
+
+
+def test_without_hysteresis_and_dwell_the_same_sequence_hunts(models, raw):
+    """Control experiment for the test above: it would detect hunting."""
+    ctl = make_controller(models, raw, 8.0, shift_hysteresis=0.0, shift_dwell_s=0.0)
+    w_r, h = rated_speed(raw), 0.01
+    ctl.initialise(w_r * 1.02)
+    speeds = [w_r * (1.0 + 0.01 * math.sin(2 * math.pi * 0.5 * k * h)) for k in range(3000)]
+    log = run_controller(ctl, speeds, h)
+    assert sum(c.range_index != b[0] for b, c in log) >= 4
+
+
+def test_dwell_limits_shift_rate(models, raw):
+    """Ratio swinging +-6 % across the boundary every 0.2 s: at most one shift per dwell time."""
+    dwell = raw["tcu"]["shift_dwell_s"]
+    ctl = make_controller(models, raw, 8.0)
+    w_r, h = rated_speed(raw), 0.01
+    ctl.initialise(w_r)
+    n = 1000
+    speeds = [w_r * (1.06 if (k // 20) % 2 else 1 / 1.06) for k in range(n)]
+    log = run_controller(ctl, speeds, h)
+    shift_times = [k * h for k, (b, c) in enumerate(log) if c.range_index != b[0]]
+    assert shift_times
+    assert len(shift_times) <= n * h / dwell + 1
+    assert all(t1 - t0 >= dwell - 1e-9 for t0, t1 in zip(shift_times, shift_times[1:]))
+
+
+def test_droop_limiter(models, raw):
+    tcu = raw["tcu"]
+    w_lim = tcu["engine_droop_limit_rpm"] * RPM
+    gain, k_min = tcu["droop_gain_per_s"], tcu["min_ratio_factor"]
+    ctl = make_controller(models, raw, 7.0)
+    h = 0.01
+    ctl.initialise(rated_speed(raw))
+    # above the limit: stays at 1
+    for k in range(100):
+        assert ctl.update(k * h, h, 1800 * RPM).ratio_factor == 1.0
+    # below: one sample reduces it by h K (w - w_lim)/w_lim
+    w_low = 1600 * RPM
+    cmd = ctl.update(1.0, h, w_low)
+    assert cmd.ratio_factor == pytest.approx(1.0 + h * gain * (w_low - w_lim) / w_lim, rel=1e-12)
+    assert cmd.ratio_factor < 1.0
+    prev = cmd.ratio_factor
+    for k in range(2000):              # keeps falling, clamped at k_min
+        cmd = ctl.update(1.0 + k * h, h, w_low)
+        assert cmd.ratio_factor <= prev
+        prev = cmd.ratio_factor
+    assert cmd.ratio_factor == pytest.approx(k_min, abs=1e-12)
+    # the commanded ratio is the reduced one (F1 setting for k N*)
+    n_cmd = models.cvt.speed_ratio(cmd.range_index, cmd.pump_setting)
+    assert n_cmd == pytest.approx(k_min * ctl.desired_ratio(w_low), rel=1e-9)
+    # back above the limit: recovers to exactly 1
+    for k in range(2000):
+        cmd = ctl.update(30.0 + k * h, h, 1800 * RPM)
+        assert cmd.ratio_factor >= prev
+        prev = cmd.ratio_factor
+    assert cmd.ratio_factor == 1.0
+
+
+def test_pump_rate_limit(models, raw):
+    rate = raw["tcu"]["pump_rate_limit_per_s"]
+    ctl = make_controller(models, raw, 20.0)
+    h = 0.01
+    ctl.initialise(rated_speed(raw))
+    rng = random.Random(7)
+    speeds = [rng.uniform(1500, 2100) * RPM for _ in range(2000)]
+    log = run_controller(ctl, speeds, h)
+    moved = 0
+    for (_r, p_before, _t), cmd in log:
+        assert abs(cmd.pump_setting - p_before) <= rate * h * (1.0 + 1e-12)
+        assert -1.0 <= cmd.pump_setting <= 1.0
+        moved += abs(cmd.pump_setting - p_before) > 0.5 * rate * h
+    assert moved > 10      # the limit was actually reached
