@@ -484,3 +484,21 @@ def test_pump_rate_limit(models, raw):
         assert -1.0 <= cmd.pump_setting <= 1.0
         moved += abs(cmd.pump_setting - p_before) > 0.5 * rate * h
     assert moved > 10      # the limit was actually reached
+
+
+# ----------------------------------------------------------------------------- final drives
+def test_final_drives_lead_and_efficiency(models, raw):
+    tr, ty = raw["transmission"], raw["tyres"]
+    fd = models.final_drives
+    assert fd.ratio_rear == tr["final_drive_ratio_rear"]
+    # front peripheral speed (1 + lead) times the rear one for the same C-shaft speed
+    w_c = 50.0
+    v_front = w_c / fd.ratio_front * ty["front"]["rolling_radius_m"]
+    v_rear = w_c / fd.ratio_rear * ty["rear"]["rolling_radius_m"]
+    assert v_front == pytest.approx((1.0 + tr["front_axle_lead"]) * v_rear, rel=1e-13)
+    eta = tr["final_drive_efficiency"]
+    # driving: the C shaft supplies axle power / eta; overrun: it receives axle power * eta
+    t = fd.shaft_torque(3000.0, 5000.0, 2.0, 2.5)
+    assert t == pytest.approx(3000.0 / fd.ratio_front / eta + 5000.0 / fd.ratio_rear / eta, rel=1e-13)
+    t = fd.shaft_torque(-3000.0, -5000.0, 2.0, 2.5)
+    assert t == pytest.approx(-3000.0 / fd.ratio_front * eta - 5000.0 / fd.ratio_rear * eta, rel=1e-13)

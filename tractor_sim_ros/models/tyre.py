@@ -36,7 +36,8 @@ def slip_istvs(wheel_speed_rad_s: float, radius_m: float, speed_m_s: float,
                regularisation_m_s: float) -> tuple[float, float, float]:
     """ISTVS slip: ``(r w - v)/(r w)`` driving, ``(r w - v)/v`` braking (i.e. minus the skid
     ``(v - r w)/v``), with partials. The denominator is the larger of |r w| and |v|, regularised
-    as ``sqrt(x^2 + v0^2)``; i is then bounded by 1 in magnitude in both directions.
+    as ``sqrt(x^2 + v0^2)``; |i| <= 1 while wheel and vehicle turn the same way (a wheel spun
+    against the direction of travel can exceed 1 in the braking branch).
     """
     vw = radius_m * wheel_speed_rad_s
     slip_velocity = vw - speed_m_s

@@ -1,0 +1,323 @@
+"""Unit tests of the tyre-soil laws (``tractor_sim_ros.models.tyre``, MODEL.md §4, 4.1, 4.2).
+
+* simplified Pacejka ``f_t = D sin(C arctan(B i))``: C, D, B from the formula with the config
+  defaults, f_t(0) = 0, f_t odd, peak value D at ``i = tan(pi/(2C))/B``; rolling resistance law;
+* every returned partial derivative (Pacejka, Brixius coefficients, ``slip_asae``, ``slip_istvs``
+  on both branches, axle contact forces) against central finite differences;
+* slip sign (positive driving, negative braking); regularisation ``|v| -> sqrt(v^2 + v0^2)``:
+  finite at v = 0 with ``i = r w / v0``, approaches ``(r w - v)/|v|`` for ``|v| >> v0``;
+* Brixius mobility number at a hand-computed point; with the reference coefficients the law
+  equals ``f_t = 0.88(1-e^(-0.08 B_N))(1-e^(-7i)) - (1.2/B_N + 0.5 i/sqrt(B_N))`` for i > 0,
+  is continuous at i = 0 and bounded for i < 0; the ASABE D497 set is selectable by parameters.
+"""
+
+import math
+import os
+
+import numpy as np
+import pytest
+import yaml
+
+from tractor_sim_ros.core.scenario import load_scenario
+from tractor_sim_ros.models.tyre import (Brixius, BrixiusContact, PacejkaContact, SimplifiedPacejka,
+                                         mobility_number, slip_asae, slip_istvs)
+
+CONFIG = os.path.join(os.path.dirname(__file__), "..", "config")
+SCENARIO = os.path.join(CONFIG, "scenarios", "plough_1d.yaml")
+SCENARIO_BRIXIUS = os.path.join(CONFIG, "scenarios", "plough_1d_brixius.yaml")
+
+REFERENCE = dict(gross_max=0.88, mobility_rate=0.08, slip_rate=7.0, gross_offset=0.03,
+                 resistance_mobility=1.2, resistance_slip=0.5, resistance_offset=0.03)
+ASABE_D497 = dict(gross_max=0.88, mobility_rate=0.1, slip_rate=7.5, gross_offset=0.04,
+                  resistance_mobility=1.0, resistance_slip=0.5, resistance_offset=0.04)
+
+
+@pytest.fixture(scope="module")
+def models():
+    return load_scenario(SCENARIO).build()
+
+
+@pytest.fixture(scope="module")
+def models_brixius():
+    return load_scenario(SCENARIO_BRIXIUS).build()
+
+
+@pytest.fixture(scope="module")
+def raw_tyres():
+    with open(os.path.join(CONFIG, "tractor_t7.yaml"), encoding="utf-8") as fh:
+        return yaml.safe_load(fh)["tyres"]
+
+
+@pytest.fixture(scope="module")
+def pacejka(models):
+    return models.contact.law
+
+
+def central(f, x, h):
+    return (f(x + h) - f(x - h)) / (2.0 * h)
+
+
+# ----------------------------------------------------------------------------- simplified Pacejka
+def test_pacejka_constants_from_config(pacejka, raw_tyres):
+    c = raw_tyres["simplified_pacejka"]
+    # config defaults: mu_s 0.9, mu_f 0.8, mu 1, lambdas 1, BCD 5
+    shape = 2.0 * (1.0 - math.asin(c["mu_f"] / c["mu_s"]) / math.pi) * c["lambda_cx"]
+    peak = c["mu_s"] * c["lambda_mux"] * c["mu"]
+    stiff = c["bcd"] / (shape * peak)
+    assert pacejka.shape_c == pytest.approx(shape, rel=1e-14)
+    assert pacejka.peak_d == pytest.approx(peak, rel=1e-14)
+    assert pacejka.stiffness_b == pytest.approx(stiff, rel=1e-14)
+    # the numbers, spelled out: C = 2 (1 - asin(8/9)/pi) = 1.30299..., D = 0.9
+    assert pacejka.shape_c == pytest.approx(2.0 * (1.0 - math.asin(0.8 / 0.9) / math.pi), rel=1e-14)
+    assert pacejka.peak_d == pytest.approx(0.9, rel=1e-14)
+    # B C D = BCD (slope at the origin)
+    assert pacejka.traction(0.0)[1] == pytest.approx(c["bcd"], rel=1e-12)
+
+
+def test_pacejka_values_at_known_points(pacejka):
+    b, c, d = pacejka.stiffness_b, pacejka.shape_c, pacejka.peak_d
+    assert pacejka.traction(0.0)[0] == 0.0
+    for i in (0.02, 0.1, 0.25, 0.6, 1.0):
+        assert pacejka.traction(i)[0] == pytest.approx(d * math.sin(c * math.atan(b * i)), rel=1e-13)
+
+
+def test_pacejka_odd(pacejka):
+    for i in np.linspace(0.0, 2.0, 41):
+        assert pacejka.traction(-i)[0] == pytest.approx(-pacejka.traction(i)[0], abs=1e-15)
+        assert pacejka.traction(-i)[1] == pytest.approx(pacejka.traction(i)[1], abs=1e-13)
+
+
+def test_pacejka_peak_equals_d(pacejka):
+    b, c, d = pacejka.stiffness_b, pacejka.shape_c, pacejka.peak_d
+    assert c > 1.0                       # a peak exists at finite slip
+    i_peak = math.tan(math.pi / (2.0 * c)) / b
+    ft, dft = pacejka.traction(i_peak)
+    assert ft == pytest.approx(d, rel=1e-12)
+    assert dft == pytest.approx(0.0, abs=1e-12)
+    grid = np.linspace(-5.0, 5.0, 20001)
+    values = [pacejka.traction(float(i))[0] for i in grid]
+    assert max(values) <= d * (1.0 + 1e-14)
+    assert min(values) >= -d * (1.0 + 1e-14)
+
+
+@pytest.mark.parametrize("i", [-0.8, -0.2, -0.01, 0.0, 0.03, 0.15, 0.4, 1.5])
+def test_pacejka_derivative_finite_difference(pacejka, i):
+    fd = central(lambda x: pacejka.traction(x)[0], i, 1e-6)
+    assert pacejka.traction(i)[1] == pytest.approx(fd, rel=1e-6, abs=1e-8)
+
+
+def test_pacejka_rolling_resistance_and_derivative():
+    law = SimplifiedPacejka(5.0, 0.9, 0.8, 1.0, 1.0, 1.0, q_sy1=0.05, q_sy3=0.01, q_sy4=0.002, v_ref_m_s=10.0)
+    for v in (-12.0, -3.0, 0.7, 2.0, 8.0, 15.0):
+        q = v / 10.0
+        fr, dfr = law.resistance(v)
+        assert fr == pytest.approx(0.05 + 0.01 * abs(q) + 0.002 * q ** 4, rel=1e-14)
+        assert dfr == pytest.approx(central(lambda x: law.resistance(x)[0], v, 1e-5), rel=1e-6, abs=1e-10)
+
+
+def test_pacejka_rejects_mu_f_not_below_mu_s():
+    with pytest.raises(ValueError):
+        SimplifiedPacejka(5.0, 0.8, 0.8, 1.0, 1.0, 1.0, 0.05, 0.0, 0.0, 10.0)
+
+
+# ----------------------------------------------------------------------------- slip
+R = 0.94
+V0 = 0.3
+
+
+@pytest.mark.parametrize("slip", [slip_asae, slip_istvs])
+@pytest.mark.parametrize("w, v", [(3.0, 2.5), (2.0, 2.5), (2.6, 2.5), (0.5, 0.1), (0.05, 0.2),
+                                  (-3.0, -2.5), (-2.0, -2.5), (1.0, 0.0), (4.0, 0.5), (0.0, 1.2)])
+def test_slip_partials_finite_difference(slip, w, v):
+    i, di_dw, di_dv = slip(w, R, v, V0)
+    hw, hv = 1e-6 * max(1.0, abs(w)), 1e-6 * max(1.0, abs(v))
+    assert di_dw == pytest.approx(central(lambda x: slip(x, R, v, V0)[0], w, hw), rel=1e-6, abs=1e-8)
+    assert di_dv == pytest.approx(central(lambda x: slip(w, R, x, V0)[0], v, hv), rel=1e-6, abs=1e-8)
+
+
+def test_slip_istvs_branches_are_the_formulas():
+    # driving: |r w| > |v|, denominator sqrt((r w)^2 + v0^2)
+    w, v = 3.0, 2.5
+    vw = R * w
+    assert slip_istvs(w, R, v, V0)[0] == pytest.approx((vw - v) / math.sqrt(vw * vw + V0 * V0), rel=1e-14)
+    # braking: |r w| < |v|, denominator sqrt(v^2 + v0^2)
+    w = 2.0
+    vw = R * w
+    assert slip_istvs(w, R, v, V0)[0] == pytest.approx((vw - v) / math.sqrt(v * v + V0 * V0), rel=1e-14)
+    # far from the regularisation: (r w - v)/(r w) driving; magnitude of the skid (v - r w)/v braking
+    v = 250.0
+    w_drive, w_brake = 300.0 / R, 200.0 / R
+    assert slip_istvs(w_drive, R, v, V0)[0] == pytest.approx((300.0 - v) / 300.0, rel=1e-6)
+    assert slip_istvs(w_brake, R, v, V0)[0] == pytest.approx(-(v - 200.0) / v, rel=1e-6)
+    # bounded by 1 in magnitude: spinning in place, locked wheel
+    assert abs(slip_istvs(100.0, R, 0.0, V0)[0]) <= 1.0
+    assert slip_istvs(0.0, R, 5.0, V0)[0] == pytest.approx(-5.0 / math.sqrt(25.0 + V0 * V0), rel=1e-14)
+
+
+@pytest.mark.parametrize("slip", [slip_asae, slip_istvs])
+def test_slip_sign(slip):
+    for v in (0.5, 2.0, 10.0):
+        assert slip((v * 1.1) / R, R, v, V0)[0] > 0.0        # driving
+        assert slip((v * 0.9) / R, R, v, V0)[0] < 0.0        # braking
+        assert abs(slip(v / R, R, v, V0)[0]) <= 1e-15        # free rolling (up to rounding of v/R*R)
+    # spinning at standstill: driving
+    assert slip(2.0, R, 0.0, V0)[0] > 0.0
+
+
+def test_slip_asae_regularisation():
+    # finite at v = 0 and equal to r w / v0
+    for w in (0.0, 0.5, 3.0, -2.0):
+        i, di_dw, di_dv = slip_asae(w, R, 0.0, V0)
+        assert math.isfinite(i) and math.isfinite(di_dw) and math.isfinite(di_dv)
+        assert i == pytest.approx(R * w / V0, rel=1e-14, abs=1e-15)
+    # approaches (r w - v)/|v| for |v| >> v0, with the relative error of sqrt(1 + (v0/v)^2)
+    for v in (3.0, 10.0, 30.0, -10.0, -30.0):
+        for ratio in (1.15, 0.8):
+            w = ratio * v / R
+            exact = (R * w - v) / abs(v)
+            got = slip_asae(w, R, v, V0)[0]
+            assert abs(got - exact) <= 0.5 * (V0 / v) ** 2 * abs(exact) * (1.0 + 1e-9)
+            assert got == pytest.approx(exact / math.sqrt(1.0 + (V0 / v) ** 2), rel=1e-13)
+
+
+def test_slip_asae_reversing_sign():
+    # moving backwards (v < 0), wheel turning backwards faster: |r w| > |v| and i = (r w - v)/|v| < 0
+    i = slip_asae(-3.0 / R, R, -2.5, V0)[0]
+    assert i == pytest.approx((-3.0 + 2.5) / math.sqrt(2.5 ** 2 + V0 ** 2), rel=1e-14)
+
+
+# ----------------------------------------------------------------------------- Brixius
+def test_mobility_number_hand_computed():
+    # CI = 1000 kPa, b = 0.5 m, d = 1.5 m, h = 0.4 m, Fz = 20 kN, delta = 20 mm:
+    # (1e6 * 0.5 * 1.5 / 2e4) * (1 + 5 * 0.02 / 0.4) / (1 + 3 * 0.5 / 1.5) = 37.5 * 1.25 / 2 = 23.4375
+    assert mobility_number(1e6, 0.5, 1.5, 0.4, 20000.0, 0.02) == pytest.approx(23.4375, rel=1e-14)
+    # without deflection the term (1 + 5 delta / h) is 1
+    assert mobility_number(1e6, 0.5, 1.5, 0.4, 20000.0, 0.0) == pytest.approx(18.75, rel=1e-14)
+
+
+def reference_ft(i, bn):
+    return 0.88 * (1.0 - math.exp(-0.08 * bn)) * (1.0 - math.exp(-7.0 * i)) - (1.2 / bn + 0.5 * i / math.sqrt(bn))
+
+
+def test_config_brixius_is_the_reference_set(models_brixius):
+    law = models_brixius.contact.law
+    for key, value in REFERENCE.items():
+        assert getattr(law, key) == value, key
+
+
+@pytest.mark.parametrize("bn", [8.0, 20.0, 35.0, 60.0])
+def test_brixius_reference_formula_for_positive_slip(bn):
+    law = Brixius(**REFERENCE)
+    for i in np.linspace(1e-4, 1.0, 60):
+        i = float(i)
+        ft, fr, _dft, _dfr = law.coefficients(i, bn)
+        assert ft == pytest.approx(reference_ft(i, bn), rel=1e-12, abs=1e-14)
+        assert fr == pytest.approx(1.2 / bn + 0.5 * i / math.sqrt(bn) + 0.03, rel=1e-13)
+
+
+@pytest.mark.parametrize("params", [REFERENCE, ASABE_D497])
+def test_brixius_continuous_at_zero_slip(params):
+    law = Brixius(**params)
+    for bn in (10.0, 40.0):
+        f0 = law.coefficients(0.0, bn)
+        assert f0[0] == pytest.approx(params["gross_offset"] - params["resistance_mobility"] / bn
+                                      - params["resistance_offset"], rel=1e-13)
+        for eps in (1e-9, -1e-9):
+            fe = law.coefficients(eps, bn)
+            assert abs(fe[0] - f0[0]) <= 10.0 * abs(eps)
+            assert abs(fe[1] - f0[1]) <= 10.0 * abs(eps)
+
+
+@pytest.mark.parametrize("params", [REFERENCE, ASABE_D497])
+def test_brixius_bounded_for_braking(params):
+    law = Brixius(**params)
+    for bn in (5.0, 20.0, 60.0):
+        level = params["gross_max"] * (1.0 - math.exp(-params["mobility_rate"] * bn))
+        fr_max = params["resistance_mobility"] / bn + params["resistance_slip"] / math.sqrt(bn) \
+            + params["resistance_offset"]
+        for i in np.concatenate([np.linspace(-1.0, 0.0, 101), [-2.0, -10.0, -100.0, -1e4]]):
+            ft, fr, dft, dfr = law.coefficients(float(i), bn)
+            assert math.isfinite(ft) and math.isfinite(dft)
+            assert fr >= 0.0
+            # the gross (traction) part stays within its saturation level for any braking slip
+            gross = ft + fr - params["gross_offset"]
+            assert -level * (1.0 + 1e-12) <= gross <= 1e-15
+            if i >= -1.0:           # physical braking slip with w >= 0 (locked wheel: i = -1)
+                assert -(level + fr_max) - 1e-12 <= ft <= params["gross_offset"]
+        # braking force reverses: well into braking f_t is negative
+        assert law.coefficients(-0.3, bn)[0] < 0.0
+
+
+@pytest.mark.parametrize("params", [REFERENCE, ASABE_D497])
+@pytest.mark.parametrize("i", [-0.6, -0.1, -0.01, 0.005, 0.08, 0.3, 0.9])
+def test_brixius_derivatives_finite_difference(params, i):
+    law = Brixius(**params)
+    bn = 25.0
+    _ft, _fr, dft, dfr = law.coefficients(i, bn)
+    h = 1e-7
+    assert dft == pytest.approx(central(lambda x: law.coefficients(x, bn)[0], i, h), rel=1e-6, abs=1e-7)
+    assert dfr == pytest.approx(central(lambda x: law.coefficients(x, bn)[1], i, h), rel=1e-6, abs=1e-7)
+
+
+def test_asabe_d497_selectable_by_parameters():
+    overrides = {f"tyres.brixius.{k}": v for k, v in ASABE_D497.items()}
+    m = load_scenario(SCENARIO_BRIXIUS, overrides=overrides).build()
+    law = m.contact.law
+    for key, value in ASABE_D497.items():
+        assert getattr(law, key) == value, key
+    for bn in (10.0, 30.0):
+        for i in (0.02, 0.1, 0.35):
+            gross = 0.88 * (1.0 - math.exp(-0.1 * bn)) * (1.0 - math.exp(-7.5 * i)) + 0.04
+            mr = 1.0 / bn + 0.5 * i / math.sqrt(bn) + 0.04
+            ft, fr, _, _ = law.coefficients(i, bn)
+            assert ft == pytest.approx(gross - mr, rel=1e-12)
+            assert fr == pytest.approx(mr, rel=1e-12)
+
+
+# ----------------------------------------------------------------------------- axle contact
+def test_brixius_contact_forces_and_mobility(models_brixius, raw_tyres):
+    contact = models_brixius.contact
+    assert isinstance(contact, BrixiusContact)
+    geom = models_brixius.tyre_rear
+    rear = raw_tyres["rear"]
+    ci = 2000e3
+    assert contact.cone_index_pa == pytest.approx(ci, rel=1e-14)
+    fz_axle = 68000.0
+    fz_wheel = fz_axle / 2.0
+    delta = fz_wheel / rear["vertical_stiffness_n_per_m"]
+    bn = (ci * rear["section_width_m"] * rear["unloaded_diameter_m"] / fz_wheel) \
+        * (1.0 + 5.0 * delta / rear["section_height_m"]) \
+        / (1.0 + 3.0 * rear["section_width_m"] / rear["unloaded_diameter_m"])
+    v, w = 2.0, 2.0 * 1.1 / rear["rolling_radius_m"]
+    out = contact.axle(geom, w, v, fz_axle)
+    assert out.mobility == pytest.approx(bn, rel=1e-13)
+    assert out.deflection_m == pytest.approx(delta, rel=1e-14)
+    i = (rear["rolling_radius_m"] * w - v) / math.sqrt(v * v + 0.3 ** 2)
+    assert out.slip == pytest.approx(i, rel=1e-13)
+    assert out.ft == pytest.approx(reference_ft(i, bn), rel=1e-12)
+    assert out.fx_n == pytest.approx(out.ft * fz_axle, rel=1e-14)
+    assert out.fres_n == pytest.approx(out.fr * fz_axle, rel=1e-14)
+
+
+@pytest.mark.parametrize("which", ["pacejka", "brixius"])
+@pytest.mark.parametrize("w, v", [(2.6, 2.0), (1.8, 2.0), (0.4, 0.0), (2.3, 2.2)])
+def test_axle_contact_partials_finite_difference(models, models_brixius, which, w, v):
+    m = models if which == "pacejka" else models_brixius
+    contact, geom = m.contact, m.tyre_rear
+    assert isinstance(contact, PacejkaContact if which == "pacejka" else BrixiusContact)
+    fz = 60000.0
+    out = contact.axle(geom, w, v, fz)
+    h = 1e-6
+
+    def fx(ww, vv):
+        return contact.axle(geom, ww, vv, fz).fx_n
+
+    def fres(ww, vv):
+        return contact.axle(geom, ww, vv, fz).fres_n
+
+    scale = fz * 1e-8
+    assert out.dfx_dw == pytest.approx(central(lambda x: fx(x, v), w, h), rel=1e-6, abs=scale)
+    assert out.dfx_dv == pytest.approx(central(lambda x: fx(w, x), v, h), rel=1e-6, abs=scale)
+    assert out.dfres_dw == pytest.approx(central(lambda x: fres(x, v), w, h), rel=1e-6, abs=scale)
+    if which == "brixius" or v != 0.0:      # Pacejka f_r has |V|: no derivative at V = 0
+        assert out.dfres_dv == pytest.approx(central(lambda x: fres(w, x), v, h), rel=1e-6, abs=scale)
