@@ -181,3 +181,13 @@ def test_help_explains_every_option():
                           capture_output=True, text=True, timeout=60)
     for option in ("--set", "--duration", "--step", "--reference", "--json", "--timeseries"):
         assert option in proc.stdout
+
+
+def test_duration_not_a_whole_number_of_steps(capsys):
+    _bad(capsys, ["run", SCENARIO, "--duration", "20.005"], "duration", "whole number of steps")
+
+
+def test_infeasible_start(capsys):
+    """25 deg uphill at 30 km/h needs ~400 kW: a clear error, not a solver traceback."""
+    _bad(capsys, ["run", SCENARIO, "--duration", "1", "--set", "vehicle.slope_deg=25",
+                  "--set", "cycle.target_ground_speed_kmh=30"], "no steady start")

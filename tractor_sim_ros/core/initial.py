@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from scipy.optimize import brentq
 
 from .assembly import TractorModels
+from .errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -58,6 +59,12 @@ def steady_start(models: TractorModels) -> InitialState:
     def residual(w_e: float) -> float:
         return state_at(w_e)[0] - eng.governor_target(w_req, w_e)
 
-    w_e = brentq(residual, w_req, w_req + 1.0 / eng.g1, xtol=1e-12)
+    try:
+        w_e = brentq(residual, w_req, w_req + 1.0 / eng.g1, xtol=1e-12)
+    except ValueError:   # no sign change: the droop line and the load never meet (or traction cannot balance)
+        raise ConfigError(
+            f"no steady start: at t = 0 the engine cannot hold the target speed against {resisting:.0f} N "
+            "(pull at t = 0 plus grade) on its droop line; lower the pull at t = 0, the slope or the target speed",
+            file=models.params["_source"], key="cycle.target_ground_speed_kmh") from None
     z, v, cmd = state_at(w_e)
     return InitialState(w_e, z, v, 0.0, cmd.range_index, cmd.pump_setting)

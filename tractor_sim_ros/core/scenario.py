@@ -86,5 +86,9 @@ def load_scenario(path: str, overrides: dict[str, Any] | None = None, duration_s
         _positive(raw, "duration_s", path) if "duration_s" in raw else params["cycle"]["duration_s"])
     if duration <= 0.0 or not math.isfinite(duration):
         raise ConfigError(f"duration {duration!r} s must be positive", file="--duration")
+    steps = duration / h
+    if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
+        raise ConfigError(f"duration {duration:g} s is not a whole number of steps of {h:g} s", file=path,
+                          key="duration_s")
     return Scenario(str(raw["name"]), os.path.abspath(path), os.path.abspath(param_path), variants, h, h_ref,
                     float(duration), params, merged)
