@@ -20,7 +20,7 @@ $(STAMP): setup.py setup.cfg package.xml
 
 demo: venv
 	mkdir -p out
-	$(VENV)/bin/tractor-sim run config/scenarios/plough_1d.yaml --json out/plough_1d.json --timeseries out/plough_1d.csv
+	$(VENV)/bin/tractor-sim run config/scenarios/plough_1d.yaml --json out/plough_1d.json --timeseries out/plough_1d.csv --plots out/plots
 
 test: venv
 	$(PY) -m pytest -q test

@@ -33,6 +33,13 @@ def test_run_writes_json_and_timeseries(tmp_path, capsys):
     assert len(ts.read_text().splitlines()) == 1 + 2001
 
 
+def test_plots_written(tmp_path):
+    assert main(["run", SCENARIO, "--duration", "20", "--quiet", "--plots", str(tmp_path / "plots")]) == 0
+    names = sorted(p.name for p in (tmp_path / "plots").iterdir())
+    assert "engine.png" in names and "traction_curves.png" in names and len(names) == 8
+    assert all((tmp_path / "plots" / n).stat().st_size > 10_000 for n in names)
+
+
 def test_set_override_changes_the_run(tmp_path):
     a, b = tmp_path / "a.json", tmp_path / "b.json"
     assert main(["run", SCENARIO, "--duration", "20", "--quiet", "--json", str(a)]) == 0

@@ -64,6 +64,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
                    "distance_m, slip_front_mean, slip_rear_mean, duration_s, wall_s, real_time_factor, ...) as JSON")
     p.add_argument("--timeseries", metavar="PATH.csv",
                    help="write every logged signal at every macro step as CSV (SI units in the column names)")
+    p.add_argument("--plots", metavar="DIR", help="write the report plots (PNG) of the run into DIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no results table")
 
 
@@ -96,6 +97,9 @@ def _write_outputs(args, out, scenario) -> None:
         write_json(args.json, results)
     if args.timeseries:
         write_timeseries_csv(args.timeseries, out.series)
+    if args.plots:
+        from .analysis.plots import write_all
+        write_all([(scenario.name, out.series)], args.plots)
 
 
 def _check_output_path(path: str | None, option: str) -> None:

@@ -1,0 +1,162 @@
+"""Report plots from run time series (MODEL.md §6), PNG via matplotlib (Agg, no screen needed).
+
+Every function takes ``runs``: a list of ``(label, series)`` where ``series`` is a dict of SI
+arrays with the column names of ``core.results`` (``t_s``, ``engine_speed_rad_s``, ...), so one
+call overlays several runs (ballast settings, model variants).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
+AXLES = ("front", "rear")
+
+
+def relative_slip(series: dict) -> np.ndarray:
+    """Front/rear relative slip ``i_rel = delta_i / mean(delta_i) - 1``, ``delta_i = i_rear - i_front``
+    (MODEL.md §6); the mean is the time average over the run."""
+    t = series["t_s"]
+    di = series["slip_rear"] - series["slip_front"]
+    mean = np.trapezoid(di, t) / (t[-1] - t[0])
+    return di / mean - 1.0
+
+
+def _figure(rows: int, title: str):
+    fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(10, 2.4 * rows + 0.6), squeeze=False)
+    fig.suptitle(title)
+    return fig, axes[:, 0]
+
+
+def _finish(fig, axes, path: str) -> str:
+    axes[-1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="best", fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _lines(ax, runs, column, scale=1.0, label_suffix="", **kw):
+    for label, s in runs:
+        if column in s:
+            ax.plot(s["t_s"], s[column] * scale, label=f"{label}{label_suffix}", lw=1.0, **kw)
+
+
+def plot_engine(runs, path):
+    fig, ax = _figure(4, "Engine")
+    _lines(ax[0], runs, "engine_speed_rad_s", RPM_PER_RAD_S)
+    ax[0].set_ylabel("speed [rpm]")
+    _lines(ax[1], runs, "engine_torque_nm")
+    ax[1].set_ylabel("torque [N·m]")
+    _lines(ax[2], runs, "injection_fraction")
+    ax[2].set_ylabel("injection z [-]")
+    _lines(ax[3], runs, "fuel_l_per_h")
+    ax[3].set_ylabel("fuel [L/h]")
+    return _finish(fig, ax, path)
+
+
+def plot_vehicle(runs, path):
+    fig, ax = _figure(2, "Vehicle speed and drawbar pull")
+    _lines(ax[0], runs, "vehicle_speed_m_s", 3.6)
+    ax[0].set_ylabel("speed [km/h]")
+    _lines(ax[1], runs, "pull_n", 1e-3)
+    ax[1].set_ylabel("pull [kN]")
+    return _finish(fig, ax, path)
+
+
+def plot_axles(runs, path):
+    fig, ax = _figure(3, "Per-axle slip, normal load and net longitudinal force")
+    for a, style in zip(AXLES, ("-", "--")):
+        _lines(ax[0], runs, f"slip_{a}", 100.0, f" {a}", ls=style)
+        _lines(ax[1], runs, f"fz_{a}_n", 1e-3, f" {a}", ls=style)
+        _lines(ax[2], runs, f"fx_{a}_n", 1e-3, f" {a}", ls=style)
+    ax[0].set_ylabel("slip [%]")
+    ax[1].set_ylabel("normal load Fz [kN]")
+    ax[2].set_ylabel("net force Fx [kN]")
+    return _finish(fig, ax, path)
+
+
+def plot_coefficients(runs, path):
+    """Mobility number (where the tyre variant has one), f_r and f_t per axle."""
+    has_bn = any(np.any(np.isfinite(s.get("mobility_front", np.array([np.nan])))) for _, s in runs)
+    fig, ax = _figure(3 if has_bn else 2, "Tyre coefficients per axle")
+    row = 0
+    for a, style in zip(AXLES, ("-", "--")):
+        if has_bn:
+            _lines(ax[0], runs, f"mobility_{a}", 1.0, f" {a}", ls=style)
+        _lines(ax[row + (1 if has_bn else 0)], runs, f"fr_{a}", 1.0, f" {a}", ls=style)
+        _lines(ax[row + (2 if has_bn else 1)], runs, f"ft_{a}", 1.0, f" {a}", ls=style)
+    if has_bn:
+        ax[0].set_ylabel("mobility B_N [-]")
+    ax[-2].set_ylabel("f_r [-]")
+    ax[-1].set_ylabel("f_t [-]")
+    return _finish(fig, ax, path)
+
+
+def plot_traction_curves(runs, path):
+    """f_t versus slip per axle: the traction curve the cycle covered."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), sharey=True)
+    for ax, a in zip(axes, AXLES):
+        for label, s in runs:
+            ax.plot(100.0 * s[f"slip_{a}"], s[f"ft_{a}"], ".", ms=1.5, label=label)
+        ax.set_title(f"{a} axle")
+        ax.set_xlabel("slip [%]")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel("net traction coefficient f_t [-]")
+    axes[0].legend(loc="best", fontsize="small", markerscale=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_relative_slip(runs, path):
+    fig, ax = _figure(1, "Front/rear relative slip  i_rel = Δi/Δi_ave − 1,  Δi = i_rear − i_front")
+    for label, s in runs:
+        ax[0].plot(s["t_s"], relative_slip(s), lw=1.0, label=label)
+    ax[0].set_ylabel("i_rel [-]")
+    return _finish(fig, ax, path)
+
+
+def plot_driveline(runs, path):
+    fig, ax = _figure(2, "Driveline power (engine shaft in, C shaft out) and efficiency")
+    _lines(ax[0], runs, "p_in_w", 1e-3, " P_in")
+    _lines(ax[0], runs, "p_out_w", 1e-3, " P_out", ls="--")
+    ax[0].set_ylabel("power [kW]")
+    for label, s in runs:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            eta = np.where(s["p_in_w"] > 1e3, s["p_out_w"] / s["p_in_w"], np.nan)
+        ax[1].plot(s["t_s"], 100.0 * eta, lw=1.0, label=label)
+    ax[1].set_ylabel("efficiency [%]")
+    return _finish(fig, ax, path)
+
+
+def plot_range(runs, path):
+    fig, ax = _figure(2, "Transmission range and pump setting")
+    _lines(ax[0], runs, "range")
+    ax[0].set_ylabel("range (+F, −R) [-]")
+    _lines(ax[1], runs, "pump_setting")
+    ax[1].set_ylabel("pump setting u [-]")
+    return _finish(fig, ax, path)
+
+
+PLOTS = (("engine", plot_engine), ("vehicle", plot_vehicle), ("axles", plot_axles),
+         ("tyre_coefficients", plot_coefficients), ("traction_curves", plot_traction_curves),
+         ("relative_slip", plot_relative_slip), ("driveline", plot_driveline), ("range", plot_range))
+
+
+def write_all(runs, directory: str) -> list[str]:
+    """Write every plot as ``DIR/<name>.png``; returns the paths."""
+    os.makedirs(directory, exist_ok=True)
+    return [fn(runs, os.path.join(directory, f"{name}.png")) for name, fn in PLOTS]
