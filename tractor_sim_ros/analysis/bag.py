@@ -1,0 +1,125 @@
+"""rosbag2 bags of runs, written and read with the ``rosbags`` library (no ROS install needed).
+
+A run's bag holds ``/clock`` and every ``/tractor/<subsystem>/state`` topic (sensor_msgs/JointState:
+``name`` = signal names with SI units, ``position`` = values, ``header.stamp`` = validity time),
+stored as the CDR bytes received; log time = simulated time. Custom metadata carries what is
+needed to interpret the bag: the scenario and parameter files' text, the variants and the
+package version.
+
+:func:`read_series` rebuilds, from the bag alone, the same time series the live run logged
+(one row per stamp: the merged outputs of every subsystem valid at that time).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import yaml
+from rosbags.rosbag2 import Reader, Writer
+from rosbags.rosbag2.enums import StoragePlugin
+from rosbags.typesys import Stores, get_typestore
+
+from ..core.errors import ConfigError
+from ..core.results import RECORDED_SIGNALS
+
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+STATE_TYPE = "sensor_msgs/msg/JointState"
+CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
+SUBSYSTEM_TOPICS = tuple(f"/tractor/{s}/state" for s in ("engine", "tcu", "cvt", "body", "tyre_soil", "load"))
+STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+NS_PER_S = 1_000_000_000
+
+
+class BagWriter:
+    """Write raw CDR messages to a new rosbag2 bag (MCAP by default); never overwrites a path."""
+
+    def __init__(self, path: str, storage: str = "mcap", metadata: dict[str, str] | None = None):
+        if os.path.exists(path):
+            raise ConfigError("bag path exists already; choose another (bags are never overwritten)", file=path)
+        if storage not in STORAGES:
+            raise ConfigError(f"unknown storage {storage!r}; valid: {', '.join(STORAGES)}", file=path)
+        self.path = path
+        self._writer = Writer(Path(path), version=9, storage_plugin=STORAGES[storage])
+        for key, value in (metadata or {}).items():
+            self._writer.set_custom_data(key, value)
+        self._writer.open()
+        self._connections: dict[str, object] = {}
+
+    def add_topic(self, topic: str, msgtype: str) -> None:
+        self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE)
+
+    def write(self, topic: str, time_ns: int, data: bytes | memoryview) -> None:
+        self._writer.write(self._connections[topic], time_ns, data)
+
+    def close(self) -> None:
+        """Finish the bag (metadata.yaml); safe to call twice."""
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
+
+
+def state_message_bytes(stamp_ns: int, names: tuple[str, ...], values) -> bytes:
+    """CDR of a JointState carrying ``names``/``values`` stamped ``stamp_ns`` (for in-process bags)."""
+    msg_t = TYPESTORE.types[STATE_TYPE]
+    header_t = TYPESTORE.types["std_msgs/msg/Header"]
+    time_t = TYPESTORE.types["builtin_interfaces/msg/Time"]
+    sec, nanosec = divmod(stamp_ns, NS_PER_S)
+    msg = msg_t(header=header_t(stamp=time_t(sec=sec, nanosec=nanosec), frame_id=""), name=list(names),
+                position=np.asarray(values, dtype=np.float64), velocity=np.zeros(0), effort=np.zeros(0))
+    return bytes(TYPESTORE.serialize_cdr(msg, STATE_TYPE))
+
+
+def bag_custom_data(path: str) -> dict[str, str]:
+    """The ``custom_data`` mapping of a bag's metadata.yaml (rosbag2 format version >= 6)."""
+    with open(os.path.join(path, "metadata.yaml"), encoding="utf-8") as fh:
+        info = yaml.safe_load(fh) or {}
+    return dict((info.get("rosbag2_bagfile_information") or {}).get("custom_data") or {})
+
+
+def _open(path: str) -> Reader:
+    if not os.path.isdir(path) or not os.path.isfile(os.path.join(path, "metadata.yaml")):
+        raise ConfigError("not a rosbag2 bag (a directory with metadata.yaml expected)", file=path)
+    try:
+        reader = Reader(Path(path))
+        reader.open()
+    except Exception as exc:   # rosbags raises several types for damaged bags
+        raise ConfigError(f"cannot open bag: {exc}", file=path) from None
+    return reader
+
+
+def read_series(path: str) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """Time series and custom metadata of a run's bag.
+
+    Raises ConfigError naming what is missing when the bag does not come from a tractor run
+    (topics absent) or is damaged (undecodable message, truncated file).
+    """
+    reader = _open(path)
+    try:
+        topics = {c.topic: c for c in reader.connections}
+        missing = [t for t in SUBSYSTEM_TOPICS if t not in topics]
+        if missing:
+            raise ConfigError(f"not a tractor_sim_ros run: missing topics {', '.join(missing)}", file=path)
+        rows: dict[int, dict[str, float]] = {}
+        conns = [topics[t] for t in SUBSYSTEM_TOPICS]
+        try:
+            for conn, _, data in reader.messages(connections=conns):
+                msg = TYPESTORE.deserialize_cdr(data, conn.msgtype)
+                stamp = msg.header.stamp.sec * NS_PER_S + msg.header.stamp.nanosec
+                rows.setdefault(stamp, {}).update(zip(msg.name, msg.position.tolist()))
+        except ConfigError:
+            raise
+        except Exception as exc:
+            raise ConfigError(f"damaged bag: {exc}", file=path) from None
+    finally:
+        reader.close()
+    custom = bag_custom_data(path)
+    stamps = sorted(rows)
+    absent = [s for s in RECORDED_SIGNALS if any(s not in rows[k] for k in stamps)]
+    if absent:
+        raise ConfigError(f"signals missing at some ticks: {', '.join(absent[:5])}", file=path)
+    series = {"t_s": np.array(stamps, dtype=np.float64) / NS_PER_S}
+    for name in RECORDED_SIGNALS:
+        series[name] = np.array([rows[k][name] for k in stamps])
+    return series, custom
