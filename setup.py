@@ -14,6 +14,7 @@ def data_files():
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config", sorted(f for f in glob("config/*") if os.path.isfile(f))),
         ("share/" + PACKAGE + "/config/scenarios", sorted(glob("config/scenarios/*.yaml"))),
+        ("share/" + PACKAGE + "/config/ros", sorted(glob("config/ros/*.yaml"))),
     ]
     return files
 
@@ -38,6 +39,7 @@ setup(
     entry_points={
         "console_scripts": [
             "tractor-sim = tractor_sim_ros.cli:main",
-        ],
+        ] + [f"{node} = tractor_sim_ros.nodes.executables:{node}_main"
+             for node in ("engine", "tcu", "cvt", "body", "tyre_soil", "load", "conductor")],
     },
 )

@@ -2,6 +2,8 @@
 
     tractor-sim run SCENARIO [--set KEY=VALUE ...] [--duration S] [--step S] [--reference]
                              [--json PATH] [--timeseries PATH.csv] [--quiet]
+    tractor-sim launch SCENARIO [--composed] [--without NODE ...] [--duration S] [--set KEY=VALUE ...]
+                                [--json PATH] [--timeseries PATH.csv] [--rtf X] [--timeout S] [--network]
 
 Bad input (unknown variant or key, wrong type or range, broken CSV, missing file) prints one
 line naming the file, key and value, and exits with code 2.
@@ -85,7 +87,48 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--step", type=float, metavar="S", help="macro step H in seconds (default: the scenario's step_s)")
     run.add_argument("--reference", action="store_true",
                      help="run the tightly coupled reference instead of the co-simulation")
+    run.add_argument("--bag", metavar="PATH", help="also export the logged signals as a rosbag2 bag (MCAP) "
+                     "that `tractor-sim report` reads; the path must not exist")
+    launch = sub.add_parser(
+        "launch", help="run a scenario as ROS 2 nodes in /clock lockstep",
+        description="Run the scenario as ROS 2 nodes (engine, tcu, cvt, body, tyre_soil, load and the conductor "
+                    "that owns /clock) in lockstep: the same numbers as `run`, to the last bit. Default: every node "
+                    "in its own process. DDS discovery stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE="
+                    "LOCALHOST and a ROS_DOMAIN_ID are set for the nodes) unless --network is given.")
+    _add_common(launch)
+    launch.add_argument("--composed", action="store_true", help="all nodes in one process")
+    launch.add_argument("--without", action="append", default=[], metavar="NODE",
+                        help="do not start the built-in NODE (repeatable): your own node speaks its topics and "
+                             "acknowledges each tick instead")
+    launch.add_argument("--rtf", type=float, default=0.0, metavar="X",
+                        help="pace simulated time to X times the wall clock (1.0 = real time); default: as fast "
+                             "as possible")
+    launch.add_argument("--timeout", type=float, default=5.0, metavar="S",
+                        help="a node silent for longer than S seconds is named and the run stops (0 = wait "
+                             "forever, for debugging; default 5)")
+    launch.add_argument("--startup-timeout", type=float, default=60.0, metavar="S",
+                        help="how long to wait for every node to match before t0 (0 = forever; default 60)")
+    launch.add_argument("--network", action="store_true",
+                        help="leave ROS_AUTOMATIC_DISCOVERY_RANGE / ROS_DOMAIN_ID as they are (multi-machine runs)")
+    launch.add_argument("--domain-id", type=int, metavar="N",
+                        help="ROS_DOMAIN_ID for the nodes (default: $ROS_DOMAIN_ID, else one of our own)")
+    rep = sub.add_parser(
+        "report", help="results, plots and a summary page from one or more bags",
+        description="Compute the results of a recorded run from its bag alone (the same keys as `run --json`), "
+                    "draw the report plots and a one-page summary. With several bags: plots overlaid, results "
+                    "side by side (ballast studies, model variants).")
+    rep.add_argument("bags", nargs="+", metavar="BAG", help="rosbag2 directory written by `tractor-sim launch --bag`")
+    rep.add_argument("--json", metavar="PATH", help="write the results as JSON (a list for several bags)")
+    rep.add_argument("--plots", metavar="DIR", help="write PNG plots and summary.md into DIR")
     return parser
+
+
+def cmd_report(args) -> int:
+    from .analysis.report import report
+    _check_output_path(args.json, "--json")
+    _, table = report(args.bags, args.json, args.plots)
+    print(table, end="")
+    return 0
 
 
 def _write_outputs(args, out, scenario) -> None:
@@ -100,6 +143,26 @@ def _write_outputs(args, out, scenario) -> None:
     if args.plots:
         from .analysis.plots import write_all
         write_all([(scenario.name, out.series)], args.plots)
+    if getattr(args, "bag", None):
+        export_bag(args.bag, out, scenario, results)
+
+
+def export_bag(path: str, out, scenario, results: dict) -> None:
+    """Write an in-process run's logged signals as a run bag (see analysis.bag.write_series_bag)."""
+    import json as _json
+
+    from .analysis import bag
+    from .core.subsystems import ALL_SUBSYSTEM_CLASSES
+
+    info = {k: results[k] for k in ("mode", "scenario", "step_s", "variants", "version", "wall_s", "real_time_factor")}
+    info["fuel_density_kg_per_m3"] = scenario.params["engine"]["fuel_density_kg_per_m3"]
+    with open(scenario.path, encoding="utf-8") as fh:
+        scenario_text = fh.read()
+    with open(scenario.parameter_file, encoding="utf-8") as fh:
+        parameter_text = fh.read()
+    meta = {bag.META_RUN: _json.dumps(info, sort_keys=True), bag.META_SCENARIO_FILE: scenario_text,
+            bag.META_PARAMETER_FILE: parameter_text, bag.META_OVERRIDES: _json.dumps(scenario.overrides, sort_keys=True)}
+    bag.write_series_bag(path, out.series, {c.name: c.outputs for c in ALL_SUBSYSTEM_CLASSES}, meta)
 
 
 def _check_output_path(path: str | None, option: str) -> None:
@@ -115,8 +178,11 @@ def cmd_run(args) -> int:
     from .core.runner import run_cosimulation, run_reference
     from .core.scenario import load_scenario
 
-    for path, option in ((args.json, "--json"), (args.timeseries, "--timeseries")):
+    for path, option in ((args.json, "--json"), (args.timeseries, "--timeseries"), (args.bag, "--bag")):
         _check_output_path(path, option)
+    if args.bag and os.path.exists(args.bag):
+        raise ConfigError("bag path exists already; choose another (bags are never overwritten)", file="--bag",
+                          key=args.bag)
     scenario = load_scenario(args.scenario, parse_set_options(args.overrides), args.duration, args.step)
     progress = Progress("reference" if args.reference else "co-simulation", enabled=not args.quiet)
     try:
@@ -130,11 +196,61 @@ def cmd_run(args) -> int:
     return 0
 
 
+def cmd_launch(args) -> int:
+    from .core.params import parse_set_options
+    from .core.results import format_table
+    from .core.runner import _steps
+    from .core.scenario import load_scenario
+    from .launcher import Launcher
+    from .nodes.config import SUBSYSTEMS
+
+    for path, option in ((args.json, "--json"), (args.timeseries, "--timeseries")):
+        _check_output_path(path, option)
+    without = [n for item in args.without for n in item.split(",") if n]
+    for name in without:
+        if name not in SUBSYSTEMS:
+            raise ConfigError(f"unknown node; valid: {', '.join(SUBSYSTEMS)}", file="--without", key=name)
+    for value, option in ((args.rtf, "--rtf"), (args.timeout, "--timeout"), (args.startup_timeout, "--startup-timeout")):
+        if not (value >= 0.0) or value == float("inf"):
+            raise ConfigError(f"expected a number >= 0, got {value!r}", file=option)
+    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+        raise ConfigError(f"expected 0..232, got {args.domain_id}", file="--domain-id")
+    overrides = parse_set_options(args.overrides)
+    scenario = load_scenario(args.scenario, overrides, args.duration)     # bad input: exit 2 before any node
+    try:
+        _steps(scenario.duration_s, scenario.step_s)
+    except ValueError as exc:
+        raise ConfigError(str(exc), file="--duration") from None
+    launcher = Launcher(args.scenario, composed=args.composed, without=without, duration_s=args.duration,
+                        overrides=overrides, rtf=args.rtf, timeout_s=args.timeout,
+                        startup_timeout_s=args.startup_timeout, timeseries=args.timeseries, network=args.network,
+                        domain_id=args.domain_id, quiet=args.quiet)
+    out = launcher.run()
+    if out.code != 0:
+        if out.code in (1, 2):
+            print(f"tractor-sim: error: {out.message}", file=sys.stderr)
+        return out.code
+    results = out.results
+    if args.json:
+        from .core.results import write_json
+        write_json(args.json, results)
+    if not args.quiet:
+        title = f"{scenario.name} ({results['mode']}, H = {scenario.step_s * 1e3:g} ms)"
+        print(format_table(results, title))
+        extra = [("ticks per second", f"{results['ticks_per_s']:.0f}"),
+                 ("CPU per tick (all nodes)", f"{results['cpu_per_tick_s'] * 1e6:.0f} us")]
+        if "pacing_error_max_s" in results:
+            extra.append(("pacing error max / end", f"{results['pacing_error_max_s'] * 1e3:.2f} ms / "
+                                                    f"{results['pacing_error_end_s'] * 1e3:.2f} ms"))
+        print("\n".join(f"  {k:<28}  {v}" for k, v in extra))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return {"run": cmd_run}[args.command](args)
+        return {"run": cmd_run, "launch": cmd_launch, "report": cmd_report}[args.command](args)
     except ConfigError as exc:
         print(f"tractor-sim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

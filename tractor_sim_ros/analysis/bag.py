@@ -31,6 +31,12 @@ SUBSYSTEM_TOPICS = tuple(f"/tractor/{s}/state" for s in ("engine", "tcu", "cvt",
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 NS_PER_S = 1_000_000_000
 
+#: Custom-data keys of a run's bag (all strings, as rosbag2 requires).
+META_RUN = "tractor_sim_ros.run"              # JSON: scenario, mode, variants, step_s, fuel density, version, wall_s, rtf
+META_SCENARIO_FILE = "tractor_sim_ros.scenario_file"     # text of the scenario YAML
+META_PARAMETER_FILE = "tractor_sim_ros.parameter_file"   # text of the parameter YAML
+META_OVERRIDES = "tractor_sim_ros.overrides"             # JSON of the --set overrides
+
 
 class BagWriter:
     """Write raw CDR messages to a new rosbag2 bag (MCAP by default); never overwrites a path."""
@@ -46,6 +52,10 @@ class BagWriter:
             self._writer.set_custom_data(key, value)
         self._writer.open()
         self._connections: dict[str, object] = {}
+
+    def set_metadata(self, key: str, value: str) -> None:
+        """Custom data stored in metadata.yaml when the bag is closed."""
+        self._writer.set_custom_data(key, value)
 
     def add_topic(self, topic: str, msgtype: str) -> None:
         self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE)
@@ -123,3 +133,29 @@ def read_series(path: str) -> tuple[dict[str, np.ndarray], dict[str, str]]:
     for name in RECORDED_SIGNALS:
         series[name] = np.array([rows[k][name] for k in stamps])
     return series, custom
+
+
+def write_series_bag(path: str, series: dict[str, np.ndarray], outputs_of: dict[str, tuple[str, ...]],
+                     metadata: dict[str, str], storage: str = "mcap") -> None:
+    """Export a logged time series as a run bag: one JointState per subsystem and tick carrying
+    that subsystem's recorded outputs, plus /clock. Used by ``tractor-sim run --bag``; the ROS
+    recorder stores the live messages instead."""
+    writer = BagWriter(path, storage, metadata)
+    try:
+        writer.add_topic("/clock", CLOCK_TYPE)
+        columns = {}
+        for sub, outputs in outputs_of.items():
+            writer.add_topic(f"/tractor/{sub}/state", STATE_TYPE)
+            names = tuple(n for n in outputs if n in series)
+            columns[sub] = (names, np.column_stack([series[n] for n in names]))
+        clock_t = TYPESTORE.types[CLOCK_TYPE]
+        time_t = TYPESTORE.types["builtin_interfaces/msg/Time"]
+        for k, t in enumerate(series["t_s"]):
+            stamp = int(round(t * NS_PER_S))
+            sec, nanosec = divmod(stamp, NS_PER_S)
+            writer.write("/clock", stamp, bytes(TYPESTORE.serialize_cdr(clock_t(clock=time_t(sec=sec, nanosec=nanosec)),
+                                                                         CLOCK_TYPE)))
+            for sub, (names, data) in columns.items():
+                writer.write(f"/tractor/{sub}/state", stamp, state_message_bytes(stamp, names, data[k]))
+    finally:
+        writer.close()

@@ -298,6 +298,11 @@ class LoadSubsystem(Subsystem):
         return {"pull_n": self.cycle.pull(t + h)}
 
 
+#: Every built-in subsystem class, in the order of the node table.
+ALL_SUBSYSTEM_CLASSES = (EngineSubsystem, TcuSubsystem, DrivelineSubsystem, BodySubsystem, TyreSoilSubsystem,
+                         LoadSubsystem)
+
+
 def build_subsystems(models: TractorModels, init: InitialState) -> tuple[list[Subsystem], dict[str, float]]:
     """All six subsystems at the initial state, and the signal bus valid at t0.
 

@@ -1,0 +1,69 @@
+"""Speed of the ROS 2 lockstep (not a test): the full 320 s cycle at H = 10 ms.
+
+    python bench/bench_lockstep.py [--duration 320] [--pacing 10]
+
+Runs `tractor-sim launch` with every node in its own process and with --composed, and prints
+ticks/s, the real-time factor and the CPU time per tick summed over every node process
+(measured inside the nodes from t0 to the end); then a --rtf 1.0 run for the pacing error.
+Targets: separate processes >= 10x real time, composed >= 30x. Also prints `tractor-sim run`.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+SCENARIO = os.path.join(ROOT, "config", "scenarios", "plough_1d.yaml")
+
+
+def _env() -> dict:
+    env = dict(os.environ)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"       # DDS stays on this machine
+    env.setdefault("ROS_DOMAIN_ID", "69")
+    env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+def run(args: list[str], tmp: str, name: str) -> dict:
+    path = os.path.join(tmp, name + ".json")
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "tractor_sim_ros.cli", *args, "--quiet", "--json", path],
+                   cwd=ROOT, env=_env(), check=True, timeout=1800)
+    res = json.load(open(path))
+    res["total_wall_s"] = time.perf_counter() - t0
+    return res
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=320.0)
+    ap.add_argument("--pacing", type=float, default=10.0, help="simulated seconds of the --rtf 1.0 run (0: skip)")
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        d = ["--duration", f"{a.duration:g}"]
+        rows = [("in-process (tractor-sim run)", run(["run", SCENARIO, *d], tmp, "run")),
+                ("separate processes", run(["launch", SCENARIO, *d], tmp, "separate")),
+                ("composed (one process)", run(["launch", SCENARIO, "--composed", *d], tmp, "composed"))]
+        print(f"\n{a.duration:g} s cycle at H = {rows[0][1]['step_s'] * 1e3:g} ms "
+              f"({int(round(a.duration / rows[0][1]['step_s']))} ticks), {os.cpu_count()} cores")
+        print(f"{'layout':<30} {'ticks/s':>9} {'RTF':>7} {'CPU/tick':>10} {'wall incl. start':>17}")
+        for label, r in rows:
+            ticks = int(round(r["duration_s"] / r["step_s"]))
+            tps = ticks / r["wall_s"]
+            cpu = f"{r['cpu_per_tick_s'] * 1e6:.0f} us" if "cpu_per_tick_s" in r else "-"
+            print(f"{label:<30} {tps:>9.0f} {r['real_time_factor']:>6.1f}x {cpu:>10} {r['total_wall_s']:>16.1f}s")
+        if a.pacing > 0:
+            for label, extra in (("separate", []), ("composed", ["--composed"])):
+                r = run(["launch", SCENARIO, "--duration", f"{a.pacing:g}", "--rtf", "1.0", *extra], tmp, "paced")
+                print(f"--rtf 1.0 {label:<9} {a.pacing:g} s: achieved RTF {r['real_time_factor']:.4f}, pacing error "
+                      f"max {r['pacing_error_max_s'] * 1e3:.2f} ms, mean {r['pacing_error_mean_s'] * 1e3:.3f} ms, "
+                      f"at the end {r['pacing_error_end_s'] * 1e3:.2f} ms")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,301 @@
+"""ROS 2 lockstep: the distributed tractor equals the embedded one, and every fault ends cleanly.
+
+Every rclpy process here inherits ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and this test
+process's ROS_DOMAIN_ID (conftest); the launcher sets them for its children as well.
+"""
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import yaml
+
+from conftest import CONFIG, ROOT, SCENARIOS
+
+pytest.importorskip("rclpy")
+
+SCENARIO = os.path.join(SCENARIOS, "plough_1d.yaml")
+SHORT = "20"                        # s of the cycle for the equality tests (>= 20 s)
+PY = sys.executable
+EXTERNAL = os.path.join(os.path.dirname(__file__), "ros_external_tcu.py")
+
+
+def _env(**extra):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
+    env.update(extra)
+    return env
+
+
+class Procs:
+    """Processes a test starts; teardown kills whatever is left (whole process groups)."""
+
+    def __init__(self):
+        self.procs: list[subprocess.Popen] = []
+        self.node_pids: list[int] = []
+
+    def start(self, cmd, **kw):
+        p = subprocess.Popen(cmd, cwd=ROOT, env=kw.pop("env", _env()), stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, start_new_session=True, **kw)
+        self.procs.append(p)
+        return p
+
+    def launch(self, *args, timeout=120, **kw):
+        p = self.start([PY, "-m", "tractor_sim_ros.cli", "launch", SCENARIO, *args], **kw)
+        out, err = p.communicate(timeout=timeout)
+        self.node_pids += _pids(err)
+        return p.returncode, out, err
+
+    def close(self):
+        for p in self.procs:                      # SIGINT first: rclpy processes remove their shm files
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        for p in self.procs:
+            try:
+                p.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                try:
+                    os.killpg(p.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                p.wait(timeout=10)
+        for pid in self.node_pids:
+            try:
+                os.killpg(pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+
+
+@pytest.fixture
+def procs():
+    p = Procs()
+    yield p
+    p.close()
+
+
+def _pids(stderr: str) -> list[int]:
+    line = next((ln for ln in stderr.splitlines() if " pid " in ln and "tractor-sim launch:" in ln), "")
+    return [int(x) for x in re.findall(r"\w+ pid (\d+)", line)]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(") ", 1)[1][0] != "Z"
+    except OSError:
+        return False
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+        return True
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+
+
+def _assert_no_orphans(pids, shm_before):
+    assert pids, "the launcher did not print its node pids"
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline and any(_alive(p) or _group_alive(p) for p in pids):
+        time.sleep(0.05)
+    assert not [p for p in pids if _alive(p) or _group_alive(p)], "node processes survived the launcher"
+    left = _shm() - shm_before
+    from tractor_sim_ros.launcher import shm_in_use
+    stale = left - shm_in_use()
+    assert not stale, f"stale shared-memory files left: {sorted(stale)}"
+
+
+def _shm() -> set[str]:
+    return {os.path.join("/dev/shm", f) for f in os.listdir("/dev/shm") if "fastrtps" in f}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """`tractor-sim run` on the shortened cycle: time series bytes and results."""
+    d = tmp_path_factory.mktemp("ref")
+    from tractor_sim_ros.cli import main
+    assert main(["run", SCENARIO, "--duration", SHORT, "--quiet", "--json", str(d / "r.json"),
+                 "--timeseries", str(d / "r.csv")]) == 0
+    return (d / "r.csv").read_bytes(), json.loads((d / "r.json").read_text())
+
+
+def _compare(csv_bytes: bytes, ref_bytes: bytes) -> None:
+    if csv_bytes == ref_bytes:
+        return
+    import numpy as np
+    a = np.genfromtxt(ref_bytes.decode().splitlines(), delimiter=",", names=True)
+    b = np.genfromtxt(csv_bytes.decode().splitlines(), delimiter=",", names=True)
+    worst = max((float(np.max(np.abs(a[c] - b[c]) / np.maximum(np.abs(a[c]), 1e-300))), c) for c in a.dtype.names)
+    pytest.fail(f"time histories differ (worst relative difference {worst[0]:.3g} in {worst[1]})")
+
+
+# ----------------------------------------------------------------------------- (1) same numbers
+@pytest.mark.parametrize("mode", ["separate", "composed"])
+def test_launch_equals_run_to_the_last_bit(mode, procs, reference, tmp_path):
+    ref_csv, ref_json = reference
+    shm_before = _shm()
+    extra = ["--composed"] if mode == "composed" else []
+    rc, out, err = procs.launch("--duration", SHORT, "--json", str(tmp_path / "l.json"),
+                                "--timeseries", str(tmp_path / "l.csv"), *extra)
+    assert rc == 0, err
+    _compare((tmp_path / "l.csv").read_bytes(), ref_csv)
+    res = json.loads((tmp_path / "l.json").read_text())
+    assert res["mode"] == ("ros-composed" if mode == "composed" else "ros-processes")
+    for key in ("fuel_l_per_h", "driveline_efficiency", "distance_m", "slip_front_mean", "slip_rear_mean", "duration_s"):
+        assert res[key] == ref_json[key], key
+    assert set(ref_json) - {"mode"} <= set(res)
+    assert res["ticks"] == 2000 and res["cpu_per_tick_s"] > 0
+    # (5) every node saw loopback-only discovery and the launcher's domain
+    for env in res["child_environment"].values():
+        assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+        assert env["ROS_DOMAIN_ID"] == os.environ["ROS_DOMAIN_ID"]
+    assert len(res["child_environment"]) == (1 if mode == "composed" else 7)
+    assert "average fuel consumption" in out
+    _assert_no_orphans(_pids(err), shm_before)
+
+
+# ----------------------------------------------------------------------------- (2) repeatable
+def test_repeated_runs_are_identical(procs, tmp_path):
+    runs = []
+    for i in range(2):
+        rc, _out, err = procs.launch("--composed", "--duration", "5", "--quiet", "--timeseries", str(tmp_path / f"{i}.csv"))
+        assert rc == 0, err
+        runs.append((tmp_path / f"{i}.csv").read_bytes())
+    assert runs[0] == runs[1]
+
+
+# ----------------------------------------------------------------------------- (5) environment
+def test_child_environment_sets_loopback_discovery():
+    from tractor_sim_ros.launcher import child_environment
+    env = child_environment({"PATH": "/bin", "ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"})
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    assert env["ROS_DOMAIN_ID"].isdigit()
+    assert child_environment({"ROS_DOMAIN_ID": "7"})["ROS_DOMAIN_ID"] == "7"
+    assert child_environment({"ROS_DOMAIN_ID": "7"}, domain_id=9)["ROS_DOMAIN_ID"] == "9"
+    net = child_environment({"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}, network=True)
+    assert net["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET" and "ROS_DOMAIN_ID" not in net
+
+
+def test_launcher_sets_discovery_range_for_its_children(procs, tmp_path):
+    """Even when the caller's environment lacks it, every child runs with LOCALHOST."""
+    env = _env()
+    env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
+    rc, _out, err = procs.launch("--composed", "--duration", "1", "--json", str(tmp_path / "l.json"), env=env)
+    assert rc == 0, err
+    seen = json.loads((tmp_path / "l.json").read_text())["child_environment"]
+    assert [e["ROS_AUTOMATIC_DISCOVERY_RANGE"] for e in seen.values()] == ["LOCALHOST"]
+
+
+# ----------------------------------------------------------------------------- (4) faults
+def _wait_for_run(p, timeout=30.0):
+    """Block until the launcher's nodes are up (it prints their pids), return them."""
+    deadline = time.monotonic() + timeout
+    line = ""
+    while time.monotonic() < deadline:
+        line = p.stderr.readline()
+        if " pid " in line:
+            return [int(x) for x in re.findall(r"\w+ pid (\d+)", line)], line
+    pytest.fail("launcher did not start its nodes")
+
+
+def test_killed_node_is_named_and_everything_stops(procs):
+    shm_before = _shm()
+    p = procs.start([PY, "-m", "tractor_sim_ros.cli", "launch", SCENARIO, "--duration", "60", "--rtf", "4",
+                     "--timeout", "2"])
+    pids, line = _wait_for_run(p)
+    procs.node_pids += pids
+    engine = int(re.search(r"engine pid (\d+)", line).group(1))
+    time.sleep(3.0)                                   # well into the run
+    os.kill(engine, signal.SIGKILL)
+    t0 = time.monotonic()
+    _out, err = p.communicate(timeout=30)
+    took = time.monotonic() - t0
+    assert p.returncode == 1, err
+    assert re.search(r"conductor: error: no acknowledgement of t = [\d.]+ s within 2 s from: engine", err), err
+    assert "engine" in err and "SIGKILL" in err
+    assert took < 2 + 6, took
+    _assert_no_orphans(pids, shm_before)
+
+
+def test_external_participant_that_never_acknowledges_is_named(procs):
+    ext = procs.start([PY, EXTERNAL, "silent", SCENARIO, "20"])
+    rc, _out, err = procs.launch("--duration", "20", "--without", "tcu", "--timeout", "2", "--composed", timeout=60)
+    assert rc == 1, err
+    assert re.search(r"no acknowledgement of t = 0\.01 s within 2 s from: tcu", err), err
+    ext.send_signal(signal.SIGINT)
+    ext.communicate(timeout=20)
+
+
+def test_external_participant_replaces_a_builtin(procs, tmp_path):
+    """A user's own TCU (plain rclpy, standard messages) gives the same numbers as the built-in."""
+    from tractor_sim_ros.cli import main
+    assert main(["run", SCENARIO, "--duration", "3", "--quiet", "--timeseries", str(tmp_path / "r.csv")]) == 0
+    ext = procs.start([PY, EXTERNAL, "good", SCENARIO, "3"])
+    rc, _out, err = procs.launch("--duration", "3", "--without", "tcu", "--quiet", "--timeseries",
+                                 str(tmp_path / "l.csv"), timeout=90)
+    assert rc == 0, err
+    _compare((tmp_path / "l.csv").read_bytes(), (tmp_path / "r.csv").read_bytes())
+    ext.wait(timeout=20)
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_signal_stops_every_node(procs, signum, code):
+    shm_before = _shm()
+    p = procs.start([PY, "-m", "tractor_sim_ros.cli", "launch", SCENARIO, "--duration", "60", "--rtf", "4"])
+    pids, _line = _wait_for_run(p)
+    procs.node_pids += pids
+    time.sleep(3.0)
+    p.send_signal(signum)
+    _out, err = p.communicate(timeout=30)
+    assert p.returncode == code, err
+    assert signal.Signals(signum).name in err
+    _assert_no_orphans(pids, shm_before)
+
+
+def _params_file(tmp_path, **values):
+    with open(os.path.join(CONFIG, "ros", "tractor_nodes.yaml")) as fh:
+        data = yaml.safe_load(fh)
+    params = data["/**"]["ros__parameters"]
+    params.update(values)
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize("change, expect", [
+    ({"scenario": "no/such/scenario.yaml"}, r"scenario\.yaml: file not found"),
+    ({"timeout_s": "soon"}, r"timeout_s: expected a number >= 0, got 'soon'"),
+    ({"scenaro": "x.yaml"}, r"scenaro: unknown parameter; valid: scenario"),
+    ({"overrides": "{vehicle.no_such_key: 1}"}, r"no_such_key"),
+])
+def test_bad_parameter_file_is_a_clear_error_before_t0(tmp_path, change, expect):
+    path = _params_file(tmp_path, **change)
+    p = subprocess.run([PY, "-m", "tractor_sim_ros.nodes.executables", "engine", "--ros-args", "--params-file",
+                        str(path)], cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2, p.stderr
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and re.search(expect, lines[0]), p.stderr
+
+
+def test_malformed_parameter_file_is_a_clear_error(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("/**:\n  ros__parameters:\n    scenario: [unclosed\n")
+    p = subprocess.run([PY, "-m", "tractor_sim_ros.nodes.executables", "conductor", "--ros-args", "--params-file",
+                        str(path)], cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2, p.stderr
+    assert "cannot read the ROS arguments" in p.stderr and str(path) in p.stderr
+
+
+def test_launch_bad_input_exits_2(procs):
+    rc, _out, err = procs.launch("--without", "gearbox", "--duration", "1")
+    assert rc == 2 and "--without: gearbox: unknown node" in err
+    rc, _out, err = procs.launch("--set", "vehicle.front_ballast_kg=-5", "--duration", "1")
+    assert rc == 2 and "front_ballast_kg" in err

@@ -1,0 +1,350 @@
+"""``tractor-sim launch``: start the lockstep nodes, watch them, stop them, clean up.
+
+* Default: every node in its own process; ``composed``: all nodes in one process.
+* Each child runs in its own process group (its own session) and gets SIGTERM if the launcher
+  dies (PR_SET_PDEATHSIG), so no child outlives a run. DDS stays on this machine:
+  ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a ROS_DOMAIN_ID are set for the children unless
+  ``network`` is asked for (then the environment is passed on untouched).
+* On any failure or SIGINT/SIGTERM: SIGTERM to every child's group, SIGKILL after a grace
+  period, wait, then remove the Fast DDS shared-memory files (/dev/shm/fastrtps_*,
+  sem.fastrtps_*) that the children had mapped or open and that no living process still uses
+  (a SIGKILLed process cannot remove its own).
+* Exit codes: 0 done, 1 run failure, 2 bad input, 130 SIGINT, 143 SIGTERM.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+import yaml
+
+from .nodes.config import SUBSYSTEMS
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_SIGINT, EXIT_SIGTERM = 0, 1, 2, 130, 143
+GRACE_S = 3.0
+SHM_DIR = "/dev/shm"
+_SHM_NAME = re.compile(r"^(sem\.)?fastrtps_")
+PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def choose_domain_id(env: dict) -> int:
+    """The user's ROS_DOMAIN_ID if set (so their own nodes can join), else one of our own."""
+    text = env.get("ROS_DOMAIN_ID", "").strip()
+    if text.isdigit() and 0 <= int(text) <= 232:
+        return int(text)
+    return 101 + os.getpid() % 100
+
+
+def child_environment(base: dict, network: bool = False, domain_id: int | None = None) -> dict:
+    """The environment of every child: loopback-only discovery and a domain, unless ``network``."""
+    env = dict(base)
+    if not network:
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        env["ROS_DOMAIN_ID"] = str(choose_domain_id(base) if domain_id is None else domain_id)
+    path = env.get("PYTHONPATH", "")
+    if PACKAGE_ROOT not in path.split(os.pathsep):
+        env["PYTHONPATH"] = PACKAGE_ROOT + (os.pathsep + path if path else "")
+    env.setdefault("PYTHONUNBUFFERED", "1")
+    return env
+
+
+def write_params(path: str, values: dict) -> None:
+    """A ROS params file with one ``/**`` section (every node reads the same parameters)."""
+    with open(path, "w", encoding="utf-8") as fh:
+        yaml.safe_dump({"/**": {"ros__parameters": values}}, fh, sort_keys=False)
+
+
+def _set_pdeathsig() -> None:          # runs in the child between fork and exec
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)   # PR_SET_PDEATHSIG
+    except Exception:
+        pass
+
+
+def shm_files_of(pid: int) -> set[str]:
+    """Fast DDS shared-memory files a process has mapped or open."""
+    found: set[str] = set()
+    try:
+        with open(f"/proc/{pid}/maps", encoding="utf-8", errors="replace") as fh:
+            for line in fh:
+                i = line.find(SHM_DIR + "/")
+                if i >= 0:
+                    found.add(line[i:].strip())
+    except OSError:
+        pass
+    try:
+        for fd in os.listdir(f"/proc/{pid}/fd"):
+            try:
+                target = os.readlink(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue
+            if target.startswith(SHM_DIR + "/"):
+                found.add(target)
+    except OSError:
+        pass
+    out = {p for p in found if _SHM_NAME.match(os.path.basename(p))}
+    for p in list(out):                     # the named semaphore of a port segment
+        m = re.match(r"^fastrtps_(port\d+)$", os.path.basename(p))
+        if m:
+            out.add(os.path.join(SHM_DIR, f"sem.fastrtps_{m.group(1)}_mutex"))
+    return out
+
+
+def shm_in_use() -> set[str]:
+    """Every Fast DDS shm file some living process maps or holds open."""
+    used: set[str] = set()
+    for d in glob.glob("/proc/[0-9]*"):
+        used |= shm_files_of(int(os.path.basename(d)))
+    return used
+
+
+def remove_stale_shm(candidates: set[str]) -> list[str]:
+    """Remove the candidates (and their lock files) that no living process uses."""
+    if not candidates:
+        return []
+    used = shm_in_use()
+    removed = []
+    for path in sorted(candidates):
+        base = path[:-3] if path.endswith(("_el", "_sl")) else path
+        m = re.match(r"^sem\.fastrtps_(port\d+)_mutex$", os.path.basename(path))
+        if m:
+            base = os.path.join(SHM_DIR, f"fastrtps_{m.group(1)}")
+        group = {base, base + "_el", base + "_sl", path}
+        if group & used:
+            continue
+        for p in (path, base + "_el", base + "_sl") if path == base else (path,):
+            try:
+                os.unlink(p)
+                removed.append(p)
+            except FileNotFoundError:
+                pass
+            except OSError:
+                pass
+    return removed
+
+
+@dataclass
+class Child:
+    name: str
+    proc: subprocess.Popen
+    shm: set = field(default_factory=set)
+    reported: bool = False
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+
+@dataclass
+class LaunchResult:
+    code: int
+    results: dict | None
+    message: str = ""
+    pids: dict = field(default_factory=dict)
+
+
+class Launcher:
+    def __init__(self, scenario_path: str, *, composed: bool = False, without: tuple[str, ...] = (),
+                 duration_s: float | None = None, overrides: dict | None = None, rtf: float = 0.0,
+                 timeout_s: float = 5.0, startup_timeout_s: float = 60.0, timeseries: str | None = None,
+                 network: bool = False, domain_id: int | None = None, quiet: bool = False,
+                 log=None, python: str | None = None):
+        self.scenario_path = os.path.abspath(scenario_path)
+        self.composed = composed
+        self.without = tuple(without)
+        self.duration_s = duration_s
+        self.overrides = overrides or {}
+        self.rtf = rtf
+        self.timeout_s = timeout_s
+        self.startup_timeout_s = startup_timeout_s
+        self.timeseries = os.path.abspath(timeseries) if timeseries else ""
+        self.network = network
+        self.domain_id = domain_id
+        self.quiet = quiet
+        self.log = log or (lambda text: print(f"tractor-sim launch: {text}", file=sys.stderr, flush=True))
+        self.python = python or sys.executable
+        self.children: list[Child] = []
+        self._signal: list[int] = []
+
+    # ------------------------------------------------------------------ set-up
+    def _params(self, tmp: str) -> str:
+        values = {
+            "use_sim_time": True,
+            "scenario": self.scenario_path,
+            "overrides": yaml.safe_dump(self.overrides, default_flow_style=True).strip() if self.overrides else "{}",
+            "duration_s": float(self.duration_s or 0.0),
+            "step_s": 0.0,
+            "participants": list(SUBSYSTEMS),
+            "timeout_s": float(self.timeout_s),
+            "startup_timeout_s": float(self.startup_timeout_s),
+            "rtf": float(self.rtf),
+            "results_json": os.path.join(tmp, "results.json"),
+            "timeseries_csv": self.timeseries,
+            "mode": "ros-composed" if self.composed else "ros-processes",
+            "stats_dir": os.path.join(tmp, "stats"),
+        }
+        os.makedirs(values["stats_dir"], exist_ok=True)
+        path = os.path.join(tmp, "tractor_nodes.yaml")
+        write_params(path, values)
+        return path
+
+    def _commands(self, params: str) -> list[tuple[str, list[str]]]:
+        builtins = [n for n in SUBSYSTEMS if n not in self.without]
+        base = [self.python, "-m", "tractor_sim_ros.nodes.executables"]
+        ros = ["--ros-args", "--params-file", params]
+        if self.composed:
+            return [("composed", base + ["conductor"] + builtins + ros)]
+        return [(name, base + [name] + ros) for name in ["conductor"] + builtins]
+
+    # ------------------------------------------------------------------ process management
+    def _on_signal(self, signum, _frame):
+        self._signal.append(signum)
+
+    def _snapshot_shm(self) -> None:
+        for c in self.children:
+            if c.proc.poll() is None:
+                c.shm |= shm_files_of(c.pid)
+
+    def _stop_all(self) -> None:
+        alive = [c for c in self.children if c.proc.poll() is None]
+        self._snapshot_shm()
+        for c in alive:
+            try:
+                os.killpg(c.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+        deadline = time.monotonic() + GRACE_S
+        while time.monotonic() < deadline and any(c.proc.poll() is None for c in alive):
+            time.sleep(0.02)
+        for c in self.children:
+            try:                              # the whole group: the child and any grandchild
+                os.killpg(c.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+        for c in self.children:
+            try:
+                c.proc.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                pass
+
+    def _cleanup_shm(self) -> list[str]:
+        candidates: set[str] = set()
+        for c in self.children:
+            candidates |= c.shm
+        return remove_stale_shm(candidates)
+
+    @staticmethod
+    def _describe(rc: int) -> str:
+        if rc < 0:
+            try:
+                return f"killed by {signal.Signals(-rc).name}"
+            except ValueError:
+                return f"killed by signal {-rc}"
+        return f"exited with code {rc}"
+
+    def run(self) -> LaunchResult:
+        tmp = tempfile.mkdtemp(prefix="tractor-launch-")
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            return self._run(tmp)
+        finally:
+            self._stop_all()
+            removed = self._cleanup_shm()
+            if removed and not self.quiet:
+                self.log(f"removed {len(removed)} stale shared-memory file(s) of stopped nodes")
+            for s, h in old.items():
+                signal.signal(s, h)
+            shutil.rmtree(tmp, ignore_errors=True)
+
+    def _run(self, tmp: str) -> LaunchResult:
+        params = self._params(tmp)
+        env = child_environment(os.environ, self.network, self.domain_id)
+        for name, cmd in self._commands(params):
+            proc = subprocess.Popen(cmd, env=env, start_new_session=True, preexec_fn=_set_pdeathsig,
+                                    stdin=subprocess.DEVNULL)
+            self.children.append(Child(name, proc))
+        pids = {c.name: c.pid for c in self.children}
+        where = "network discovery (environment untouched)" if self.network else \
+            f"ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, discovery LOCALHOST"
+        if not self.quiet:
+            self.log(f"{'composed' if self.composed else 'separate processes'}, {where}; "
+                     + ", ".join(f"{n} pid {p}" for n, p in pids.items())
+                     + (f"; left out (external): {', '.join(self.without)}" if self.without else ""))
+        conductor = self.children[0]
+        failed_at: float | None = None
+        wait_for_conductor = (self.timeout_s if self.timeout_s > 0 else 0.0) + 3.0
+        next_snapshot = time.monotonic() + 0.3
+        while True:
+            if self._signal:
+                signum = self._signal[0]
+                self.log(f"{signal.Signals(signum).name}: stopping every node")
+                return LaunchResult(EXIT_SIGINT if signum == signal.SIGINT else EXIT_SIGTERM, None,
+                                    f"stopped by {signal.Signals(signum).name}", pids)
+            now = time.monotonic()
+            if now >= next_snapshot:
+                self._snapshot_shm()
+                next_snapshot = now + 0.5
+            rc = conductor.proc.poll()
+            if rc is not None:
+                if rc == 0 and not self.composed:
+                    self._await_participants()
+                return self._conductor_done(rc, tmp, pids)
+            for c in self.children[1:]:
+                rc = c.proc.poll()
+                if rc is not None and rc != 0 and not c.reported:
+                    c.reported = True
+                    if rc == EXIT_FAILED:     # stopped after the conductor's error, or said why itself
+                        if failed_at is None:
+                            failed_at = now
+                        continue
+                    self.log(f"node {c.name} (pid {c.pid}) {self._describe(rc)} during the run")
+                    if rc == EXIT_BAD_INPUT:
+                        return LaunchResult(EXIT_BAD_INPUT, None, f"node {c.name} rejected its parameters", pids)
+                    if failed_at is None:
+                        failed_at = now
+            if failed_at is not None and now - failed_at > wait_for_conductor:
+                return LaunchResult(EXIT_FAILED, None, "a node died and the conductor did not stop", pids)
+            time.sleep(0.02)
+
+    def _await_participants(self) -> None:
+        deadline = time.monotonic() + GRACE_S + 2.0
+        while time.monotonic() < deadline and any(c.proc.poll() is None for c in self.children[1:]):
+            self._snapshot_shm()
+            time.sleep(0.02)
+
+    def _conductor_done(self, rc: int, tmp: str, pids: dict) -> LaunchResult:
+        if rc != 0:
+            code = EXIT_BAD_INPUT if rc == EXIT_BAD_INPUT else EXIT_FAILED
+            if rc < 0:
+                self.log(f"conductor (pid {self.children[0].pid}) {self._describe(rc)}")
+            return LaunchResult(code, None, "the run failed", pids)
+        try:
+            with open(os.path.join(tmp, "results.json"), encoding="utf-8") as fh:
+                results = json.load(fh)
+        except (OSError, ValueError):
+            return LaunchResult(EXIT_FAILED, None, "the conductor wrote no results", pids)
+        cpu, env_seen, per_process = 0.0, {}, {}
+        for path in glob.glob(os.path.join(tmp, "stats", "*.json")):
+            with open(path, encoding="utf-8") as fh:
+                st = json.load(fh)
+            cpu += st["cpu_s"]
+            env_seen["+".join(st["nodes"])] = st["env"]
+            per_process["+".join(st["nodes"])] = st["cpu_s"]
+        ticks = results.get("ticks", 0)
+        results["cpu_s"] = cpu
+        results["cpu_per_tick_s"] = cpu / ticks if ticks else 0.0
+        results["processes"] = len(self.children)
+        results["cpu_s_per_process"] = per_process
+        results["child_environment"] = env_seen
+        return LaunchResult(EXIT_OK, results, "done", pids)

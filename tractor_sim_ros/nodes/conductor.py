@@ -1,0 +1,211 @@
+"""The conductor: owns /clock and the barrier, records the run.
+
+Before t0 it waits until every listed participant has acknowledged t0 ("matched and ready")
+and /clock has a subscriber per participant. Then, for k = 0 .. n-1: publish /clock t_k, wait
+for every participant's acknowledgement of t_k+1 and its state stamped t_k+1, merge the states
+into the bus and record it (exactly what ``run_cosimulation`` logs), publish t_k+1 (paced to
+the wall clock if ``rtf`` > 0). A participant that stays silent for ``timeout_s`` is named and
+the run stops (status ``error`` on /tractor/lockstep/status); at the end the results are
+written and status ``done`` ends every participant.
+"""
+
+from __future__ import annotations
+
+import time
+
+from .. import __version__
+from ..core.results import TimeSeries, write_json, write_timeseries_csv
+from ..core.runner import _finish
+from . import codecs
+from .loop import Actor, SimClock, raw_publisher
+from .participant import RunFailure
+
+REANNOUNCE_S = 1.0
+
+
+class Conductor(Actor):
+    name = "conductor"
+
+    def __init__(self, node, loop, cfg, models, bus0: dict[str, float], outputs_of: dict[str, tuple[str, ...]]):
+        self.node = node
+        self.cfg = cfg
+        self.models = models
+        self.participants = tuple(cfg.participants)
+        self.h = cfg.scenario.step_s
+        self.n = cfg.steps
+        self.tick = codecs.TickTime(self.h)
+        self.bus = dict(bus0)
+        self.log = TimeSeries(self.n)
+        self.log.record(0.0, self.bus)
+        qos = codecs.LOCKSTEP_QOS
+        self.clock_pub = node.create_publisher(codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, qos)
+        self.status_pub = node.create_publisher(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, codecs.STATUS_QOS)
+        self.status_sub = node.create_subscription(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, lambda m: None,
+                                                   codecs.STATUS_QOS)
+        loop.add(self.status_sub, self._on_status, raw=False)
+        npart = len(self.participants)
+        self.ack_subs, self.state_subs = [], []
+        for i, p in enumerate(self.participants):
+            a = node.create_subscription(codecs.ACK_TYPE, codecs.ack_topic(p), lambda m: None, qos, raw=True)
+            s = node.create_subscription(codecs.STATE_TYPE, codecs.state_topic(p), lambda m: None, qos, raw=True)
+            loop.add(a, self._ack_handler(i))
+            loop.add(s, self._state_handler(i, codecs.StateCodec(outputs_of[p])))
+            self.ack_subs.append(a)
+            self.state_subs.append(s)
+        self.publish_clock = raw_publisher(self.clock_pub)
+        self.sim_clock = SimClock(node, cfg.use_sim_time)
+        self.ready = [False] * npart
+        self.acked = [False] * npart
+        self.states: list = [None] * npart
+        self.n_acked = self.n_states = 0
+        self.k = -1                 # last tick published; -1 = not started
+        self.running = False
+        self.started = time.monotonic()
+        self.next_check = 0.0
+        self.due: float | None = None
+        self.tick_wall = 0.0
+        self.t_start = 0.0
+        self.pacing_errors: list[float] = []
+        self.exit_code = 0
+        self.output = None
+        self._pending = 0
+        self._last_reannounce = 0.0
+
+    # ------------------------------------------------------------------ handlers (hot path)
+    def _ack_handler(self, i: int):
+        index = self.tick.index
+
+        def on_ack(data: bytes) -> None:
+            k = index(*codecs.decode_clock(data))
+            if not self.running:
+                if k == 0:
+                    self.ready[i] = True
+            elif k == self.k + 1 and not self.acked[i]:
+                self.acked[i] = True
+                self.n_acked += 1
+                if self.n_acked == len(self.acked) and self.n_states == len(self.states):
+                    self._complete()
+        return on_ack
+
+    def _state_handler(self, i: int, codec: codecs.StateCodec):
+        decode, index = codec.decode, self.tick.index
+
+        def on_state(data: bytes) -> None:
+            sec, nanosec, names, values = decode(data)
+            if self.running and index(sec, nanosec) == self.k + 1 and self.states[i] is None:
+                self.states[i] = (names, values)
+                self.n_states += 1
+                if self.n_acked == len(self.acked) and self.n_states == len(self.states):
+                    self._complete()
+        return on_state
+
+    def _complete(self) -> None:
+        """Every participant has acknowledged t_k+1 and published its state: record, advance."""
+        bus = self.bus
+        for names, values in self.states:
+            bus.update(zip(names, values))
+        k = self.k + 1
+        self.log.record(k * self.h, bus)
+        n = len(self.states)
+        self.states = [None] * n
+        self.acked = [False] * n
+        self.n_acked = self.n_states = 0
+        if k == self.n and self.cfg.rtf <= 0:
+            self.k = k
+            self._finish()
+            return
+        if self.cfg.rtf > 0:            # paced: t_k (and the end, t_n) not before its wall time
+            due = self.t_start + k * self.h / self.cfg.rtf
+            if time.monotonic() < due:
+                self.k = k - 1        # still waiting for acks of k (none pending): publish k when due
+                self.due = due
+                self._pending = k
+                return
+        self._publish(k)
+
+    def _publish(self, k: int) -> None:
+        if k == self.n:
+            self.k = k
+            self.due = None
+            self._finish()
+            return
+        now = time.monotonic()
+        if self.cfg.rtf > 0:
+            self.pacing_errors.append(now - (self.t_start + k * self.h / self.cfg.rtf))
+        self.k = k
+        self.due = None
+        self.tick_wall = now
+        sec, nanosec = self.tick.stamp(k)
+        self.sim_clock.set(sec * codecs.NS_PER_S + nanosec)
+        self.publish_clock(codecs.encode_clock(sec, nanosec))
+
+    def _on_status(self, msg) -> None:
+        event, node, message = codecs.read_status(msg)
+        if event == codecs.STATUS_ERROR and node != self.name:
+            raise RunFailure(f"participant {node} failed: {message}")
+
+    # ------------------------------------------------------------------ start-up, pacing, timeouts
+    def unready(self) -> list[str]:
+        return [p for p, r in zip(self.participants, self.ready) if not r]
+
+    def poll(self, now: float):
+        if not self.running:
+            if now < self.next_check:
+                return self.next_check
+            self.next_check = now + 0.005
+            waiting = self.unready()
+            clock_subs = self.clock_pub.get_subscription_count()
+            unmatched_states = [p for p, s in zip(self.participants, self.state_subs) if s.get_publisher_count() < 1]
+            if not waiting and not unmatched_states and clock_subs >= len(self.participants):
+                self.running = True
+                self.cpu_start = time.process_time()
+                self.t_start = time.monotonic()
+                self._publish(0)
+                return None
+            if self.cfg.startup_timeout_s > 0 and now - self.started > self.cfg.startup_timeout_s:
+                who = sorted(set(waiting) | set(unmatched_states))
+                raise RunFailure(f"not ready after {self.cfg.startup_timeout_s:g} s (no matched acknowledgement of "
+                                 f"t0): {', '.join(who) if who else '/clock subscribers missing'}")
+            return self.next_check
+        if self.due is not None:
+            if now >= self.due:
+                self._publish(self._pending)
+                return None
+            return self.due
+        silent = now - self.tick_wall
+        if self.cfg.timeout_s > 0 and silent > self.cfg.timeout_s:
+            missing = [p for p, a, s in zip(self.participants, self.acked, self.states) if not a or s is None]
+            raise RunFailure(f"no acknowledgement of t = {(self.k + 1) * self.h:.6g} s within {self.cfg.timeout_s:g} s "
+                             f"from: {', '.join(missing)}")
+        if silent > REANNOUNCE_S and now - self._last_reannounce > REANNOUNCE_S:
+            # idempotent: participants ignore a tick they have already stepped
+            self._last_reannounce = now
+            self.clock_pub.publish(codecs.encode_clock(*self.tick.stamp(self.k)))
+        return self.tick_wall + self.cfg.timeout_s if self.cfg.timeout_s > 0 else None
+
+    # ------------------------------------------------------------------ end of the run
+    def _finish(self) -> None:
+        wall = time.monotonic() - self.t_start
+        self.cpu_s = time.process_time() - self.cpu_start
+        out = _finish(self.models, self.log, wall, self.cfg.mode)
+        sc = self.cfg.scenario
+        results = dict(out.results)
+        results.update({"mode": out.mode, "scenario": sc.name, "step_s": sc.step_s, "variants": sc.variants,
+                        "version": __version__, "ticks": self.n, "ticks_per_s": self.n / wall if wall > 0 else 0.0,
+                        "participants": list(self.participants), "rtf_target": self.cfg.rtf})
+        if self.pacing_errors:
+            errs = self.pacing_errors
+            results["pacing_error_max_s"] = max(abs(e) for e in errs)
+            results["pacing_error_mean_s"] = sum(errs) / len(errs)
+            results["pacing_error_end_s"] = wall - sc.duration_s / self.cfg.rtf
+        if self.cfg.timeseries_csv:
+            write_timeseries_csv(self.cfg.timeseries_csv, out.series)
+        if self.cfg.results_json:
+            write_json(self.cfg.results_json, results)
+        self.output = out
+        self.results = results
+        self.report(codecs.STATUS_DONE, f"finished {self.n} ticks in {wall:.3f} s")
+        self.finished = True
+
+    def report(self, event: str, message: str) -> None:
+        self.status_pub.publish(codecs.status_message(event, self.name, message))

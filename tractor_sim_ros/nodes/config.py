@@ -1,0 +1,148 @@
+"""ROS parameters of every tractor node (one set, read from ``--ros-args --params-file``).
+
+Every node declares the same parameters, so one params file with a ``/**`` section serves a
+whole run (the launcher writes one per run into a temporary directory). A key that no node
+knows, a wrong type or an unreadable scenario is a one-line ``ConfigError`` before t0.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import yaml
+
+from ..core.errors import ConfigError
+from ..core.initial import steady_start
+from ..core.runner import _steps
+from ..core.scenario import Scenario, load_scenario
+from ..core.subsystems import Subsystem, build_subsystems
+
+PACKAGE = "tractor_sim_ros"
+SUBSYSTEMS = ("engine", "tcu", "cvt", "body", "tyre_soil", "load")
+NODES = SUBSYSTEMS + ("conductor",)
+
+#: name -> (kind, default, description)
+PARAMETERS: dict[str, tuple[str, object, str]] = {
+    "scenario": ("string", "", "scenario YAML: absolute, relative to the working directory, or to the "
+                               "package's share directory (e.g. config/scenarios/plough_1d.yaml)"),
+    "overrides": ("string", "{}", "YAML mapping of dotted parameter keys (what `tractor-sim --set` gives)"),
+    "duration_s": ("double", 0.0, "simulated time in s; 0 = the scenario's"),
+    "step_s": ("double", 0.0, "macro step H in s; 0 = the scenario's"),
+    "participants": ("string_array", list(SUBSYSTEMS), "who must acknowledge every tick (built-in or a "
+                                                       "user's node speaking the same topics)"),
+    "timeout_s": ("double", 5.0, "a participant silent for longer is named and the run stops; 0 = wait forever"),
+    "startup_timeout_s": ("double", 60.0, "how long to wait for matching before t0; 0 = wait forever"),
+    "rtf": ("double", 0.0, "conductor: real-time factor to pace to (1.0 = wall clock); 0 = as fast as possible"),
+    "results_json": ("string", "", "conductor: write the cycle results here"),
+    "timeseries_csv": ("string", "", "conductor: write the recorded time series here"),
+    "mode": ("string", "ros", "conductor: the `mode` written into the results"),
+    "stats_dir": ("string", "", "write per-process CPU statistics into this directory"),
+}
+_ROS_OWN = {"use_sim_time", "start_type_description_service"}
+
+
+@dataclass
+class RunConfig:
+    scenario: Scenario
+    participants: tuple[str, ...]
+    steps: int
+    timeout_s: float
+    startup_timeout_s: float
+    rtf: float
+    results_json: str
+    timeseries_csv: str
+    mode: str
+    stats_dir: str
+    use_sim_time: bool
+
+
+def resolve_scenario(text: str) -> str:
+    """The scenario file a ``scenario`` parameter names (see PARAMETERS)."""
+    if not text:
+        raise ConfigError("no scenario given", file="--params-file", key="scenario")
+    text = os.path.expanduser(text)
+    if os.path.isabs(text):
+        return text
+    candidates = [os.path.abspath(text)]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        candidates.append(os.path.join(get_package_share_directory(PACKAGE), text))
+    except Exception:                              # not installed in an ament prefix
+        pass
+    candidates.append(os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                                   text))
+    for path in candidates:
+        if os.path.isfile(path):
+            return path
+    return candidates[0]
+
+
+def _value(node, name: str, kind: str, source: str):
+    value = node.get_parameter(name).value
+    if kind == "double":
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            raise ConfigError(f"expected a number >= 0, got {value!r}", file=source, key=name)
+        return float(value)
+    if kind == "string":
+        if not isinstance(value, str):
+            raise ConfigError(f"expected a string, got {value!r}", file=source, key=name)
+        return value
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise ConfigError(f"expected a list of names, got {value!r}", file=source, key=name)
+    return tuple(value)
+
+
+def read_config(node, source: str = "--params-file") -> RunConfig:
+    """Declare and check every parameter of ``node``; load the scenario."""
+    from rcl_interfaces.msg import ParameterDescriptor
+
+    for name, (_kind, default, text) in PARAMETERS.items():
+        node.declare_parameter(name, default, ParameterDescriptor(description=text, dynamic_typing=True))
+    unknown = sorted(n for n in node._parameter_overrides
+                     if n not in PARAMETERS and n not in _ROS_OWN and not n.startswith("qos_overrides."))
+    if unknown:
+        raise ConfigError(f"unknown parameter; valid: {', '.join(PARAMETERS)}, use_sim_time", file=source,
+                          key=unknown[0])
+    v = {name: _value(node, name, kind, source) for name, (kind, _d, _t) in PARAMETERS.items()}
+    try:
+        overrides = yaml.safe_load(v["overrides"]) or {}
+    except yaml.YAMLError:
+        raise ConfigError(f"cannot parse {v['overrides']!r} as YAML", file=source, key="overrides") from None
+    if not isinstance(overrides, dict):
+        raise ConfigError(f"expected a mapping of dotted keys, got {v['overrides']!r}", file=source, key="overrides")
+    participants = v["participants"]
+    bad = [p for p in participants if p not in SUBSYSTEMS]
+    if bad or len(set(participants)) != len(participants) or not participants:
+        raise ConfigError(f"expected distinct names among {', '.join(SUBSYSTEMS)}, got {list(participants)}",
+                          file=source, key="participants")
+    scenario = load_scenario(resolve_scenario(v["scenario"]), overrides, v["duration_s"] or None, v["step_s"] or None)
+    try:
+        steps = _steps(scenario.duration_s, scenario.step_s)
+    except ValueError as exc:
+        raise ConfigError(str(exc), file=source, key="duration_s") from None
+    return RunConfig(scenario, participants, steps, v["timeout_s"], v["startup_timeout_s"], v["rtf"],
+                     v["results_json"], v["timeseries_csv"], v["mode"], v["stats_dir"],
+                     bool(node.get_parameter("use_sim_time").value))
+
+
+def build_run(scenario: Scenario) -> tuple[object, dict[str, Subsystem], dict[str, float]]:
+    """Fresh models, the six subsystems by name and the bus valid at t0 (as run_cosimulation)."""
+    models = scenario.build()
+    subsystems, bus = build_subsystems(models, steady_start(models))
+    return models, {s.name: s for s in subsystems}, bus
+
+
+def producers(subsystems: dict[str, Subsystem]) -> dict[str, tuple[str, ...]]:
+    """Which signals each participant publishes (the built-in subsystem's outputs)."""
+    return {name: tuple(s.outputs) for name, s in subsystems.items()}
+
+
+def check_participants(cfg: RunConfig, subsystems: dict[str, Subsystem]) -> None:
+    listed = set(cfg.participants)
+    for name in cfg.participants:
+        needs = {p for p, s in subsystems.items() if p != name and set(s.outputs) & set(subsystems[name].inputs)}
+        if needs - listed:
+            raise ConfigError(f"{name} needs the outputs of {', '.join(sorted(needs - listed))}, which is not a "
+                              "participant", file="--params-file", key="participants")

@@ -1,0 +1,183 @@
+"""The node executables: ``engine``, ``tcu``, ``cvt``, ``body``, ``tyre_soil``, ``load``,
+``conductor`` (console scripts installed to lib/tractor_sim_ros, so ``ros2 run tractor_sim_ros
+engine --ros-args --params-file config/ros/tractor_nodes.yaml`` works in a ROS workspace).
+
+``python -m tractor_sim_ros.nodes.executables NODE [NODE ...] --ros-args ...`` hosts several
+nodes in one process (composed mode): one context, one wait set for all of them.
+
+Exit codes: 0 done, 1 the run failed (the message names who), 2 bad parameters (before t0),
+130/143 stopped by SIGINT/SIGTERM.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import time
+
+from ..core.errors import ConfigError
+from .config import NODES, PARAMETERS, SUBSYSTEMS, build_run, check_participants, producers, read_config
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+USAGE = """usage: {prog} [--ros-args --params-file FILE.yaml [-p NAME:=VALUE ...]]
+
+Tractor lockstep node(s) {nodes}. Parameters (all nodes read the same set):
+{params}
+Exit codes: 0 done, 1 run failed, 2 bad parameters, 130/143 SIGINT/SIGTERM.
+"""
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return text if len(text) < 400 else text[:400] + " ..."
+
+
+def _params_source(args: list[str]) -> str:
+    files = [args[i + 1] for i, a in enumerate(args[:-1]) if a == "--params-file"]
+    return ", ".join(files) if files else "--params-file"
+
+
+def _write_stats(stats_dir: str, names, cpu_s: float, wall_s: float, ticks: int) -> None:
+    if not stats_dir:
+        return
+    data = {"nodes": list(names), "pid": os.getpid(), "cpu_s": cpu_s, "wall_s": wall_s, "ticks": ticks,
+            "env": {k: os.environ.get(k) for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")}}
+    path = os.path.join(stats_dir, "-".join(names) + ".json")
+    with open(path + ".tmp", "w", encoding="utf-8") as fh:
+        json.dump(data, fh)
+    os.replace(path + ".tmp", path)
+
+
+def run_nodes(names: list[str], args: list[str] | None = None) -> int:
+    """Host the named nodes in this process until the run ends; returns the exit code."""
+    argv = list(sys.argv if args is None else args)
+    prog = "tractor_sim_ros " + "+".join(names)
+    user_args = argv[1:argv.index("--ros-args")] if "--ros-args" in argv else argv[1:]
+    if "-h" in user_args or "--help" in user_args:
+        params = "\n".join(f"  {n} ({k}, default {d!r}): {t}" for n, (k, d, t) in PARAMETERS.items())
+        print(USAGE.format(prog=os.path.basename(argv[0]) if argv else prog, nodes=", ".join(names), params=params))
+        return EXIT_OK
+    bad = [n for n in names if n not in NODES]
+    if bad or not names:
+        print(f"{prog}: error: unknown node {bad[0] if bad else '(none)'}; valid: {', '.join(NODES)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+    from .loop import install_signal_handlers
+    install_signal_handlers()
+    import rclpy
+    from rclpy.node import Node
+    from rclpy.signals import SignalHandlerOptions
+
+    source = _params_source(argv)
+    try:
+        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:
+        print(f"{prog}: error: cannot read the ROS arguments ({source}): {_one_line(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+    from . import codecs
+    from .conductor import Conductor
+    from .loop import StopRequested, WaitLoop
+    from .participant import Participant, RunFailure
+
+    context = rclpy.get_default_context()
+    nodes, actors = [], []
+    code = EXIT_OK
+    cpu0 = wall0 = None
+    try:
+        loop = WaitLoop(context)
+        for name in names:
+            node = Node(name, namespace=codecs.NAMESPACE)
+            nodes.append(node)
+            cfg = read_config(node, source)
+            models, subsystems, bus0 = build_run(cfg.scenario)
+            check_participants(cfg, subsystems)
+            outputs_of = producers(subsystems)
+            if name == "conductor":
+                actor = Conductor(node, loop, cfg, models, bus0, outputs_of)
+            else:
+                consumers = sum(1 for p in cfg.participants
+                                if p != name and set(subsystems[p].inputs) & set(outputs_of[name]))
+                actor = Participant(node, loop, cfg, subsystems[name], bus0, outputs_of, {name: consumers})
+            actors.append(actor)
+        loop.actors = actors
+        cpu0, wall0 = time.process_time(), time.monotonic()
+        loop.run()
+        code = max((getattr(a, "exit_code", 0) for a in actors), default=0)
+        ticks = max((getattr(a, "k", 0) for a in actors), default=0)
+        _write_stats(cfg.stats_dir, names, time.process_time() - cpu0, time.monotonic() - wall0, ticks)
+    except ConfigError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        code = EXIT_BAD_INPUT
+    except StopRequested as exc:
+        code = 128 + exc.signum
+        for a in actors:
+            if isinstance(a, Conductor) and a.running and not a.finished:
+                a.report(codecs.STATUS_ERROR, f"stopped by {exc}")
+    except RunFailure as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        code = EXIT_FAILED
+        _report(actors, str(exc))
+    except Exception as exc:      # a model or codec error: name the node, stop the run
+        print(f"{prog}: error: {type(exc).__name__}: {_one_line(exc)}", file=sys.stderr)
+        code = EXIT_FAILED
+        _report(actors, f"{type(exc).__name__}: {_one_line(exc)}")
+    finally:
+        for a in actors:
+            pub = getattr(a, "status_pub", None)
+            if pub is not None:
+                try:
+                    from rclpy.duration import Duration
+                    pub.wait_for_all_acked(Duration(seconds=1.0))
+                except Exception:
+                    pass
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+def _report(actors, message: str) -> None:
+    from . import codecs
+    for a in actors:
+        try:
+            if hasattr(a, "report_error"):
+                a.report_error(message)
+            elif hasattr(a, "report"):
+                a.report(codecs.STATUS_ERROR, message)
+        except Exception:
+            pass
+
+
+def _single(name: str):
+    def main(args: list[str] | None = None) -> int:
+        return run_nodes([name], args)
+    main.__name__ = f"{name}_main"
+    main.__doc__ = f"The ``{name}`` node."
+    return main
+
+
+engine_main = _single("engine")
+tcu_main = _single("tcu")
+cvt_main = _single("cvt")
+body_main = _single("body")
+tyre_soil_main = _single("tyre_soil")
+load_main = _single("load")
+conductor_main = _single("conductor")
+
+
+def main(args: list[str] | None = None) -> int:
+    """``python -m tractor_sim_ros.nodes.executables NODE [NODE ...] [--ros-args ...]``."""
+    argv = list(sys.argv if args is None else args)
+    end = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
+    names = [a for a in argv[1:end] if not a.startswith("-")]
+    rest = [a for a in argv[1:end] if a.startswith("-")]
+    return run_nodes(names, [argv[0]] + rest + argv[end:])
+
+
+if __name__ == "__main__":
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    sys.exit(main())

@@ -1,0 +1,165 @@
+"""The generic lockstep participant: hosts one ``Subsystem`` and holds no physics.
+
+Tick k: once the /clock tick t_k has arrived and every input topic has delivered its state
+stamped t_k (for k = 0 the bus valid at t0, which every participant computes itself from the
+scenario, exactly as the in-process runner does), it calls ``step(k * H, H, bus)``, publishes
+its outputs stamped t_k+1 on /tractor/<name>/state and then acknowledges t_k+1 on
+/tractor/lockstep/ack/<name>.
+
+Before t0 it waits until its subscriptions see their publishers and its publishers see their
+subscribers (the conductor and every participant consuming its outputs), then acknowledges t0
+("ready").
+"""
+
+from __future__ import annotations
+
+import time
+
+from . import codecs
+from .loop import Actor, SimClock, raw_publisher
+
+
+class RunFailure(RuntimeError):
+    """The run cannot go on; the message names who and why (one line)."""
+
+
+class Participant(Actor):
+    def __init__(self, node, loop, cfg, subsystem, bus0: dict[str, float], outputs_of: dict[str, tuple[str, ...]],
+                 consumers_of: dict[str, int]):
+        self.node = node
+        self.name = subsystem.name
+        self.subsystem = subsystem
+        self.bus = dict(bus0)
+        self.h = cfg.scenario.step_s
+        self.tick = codecs.TickTime(self.h)
+        self.timeout_s = cfg.timeout_s
+        self.startup_timeout_s = cfg.startup_timeout_s
+        self.outputs = tuple(subsystem.outputs)
+        self.codec = codecs.StateCodec(self.outputs)
+        qos = codecs.LOCKSTEP_QOS
+        self.state_pub = node.create_publisher(codecs.STATE_TYPE, codecs.state_topic(self.name), qos)
+        self.ack_pub = node.create_publisher(codecs.ACK_TYPE, codecs.ack_topic(self.name), qos)
+        self.status_pub = node.create_publisher(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, codecs.STATUS_QOS)
+        self.expected_subscribers = 1 + consumers_of.get(self.name, 0)
+
+        wanted = set(subsystem.inputs)
+        sources = [p for p in cfg.participants if p != self.name and wanted & set(outputs_of[p])]
+        self.sources = sources
+        self.input_subs = []
+        for i, p in enumerate(sources):
+            sub = node.create_subscription(codecs.STATE_TYPE, codecs.state_topic(p), lambda m: None, qos, raw=True)
+            self.input_subs.append(sub)
+            loop.add(sub, self._state_handler(i, codecs.StateCodec(outputs_of[p])))
+        self.clock_sub = node.create_subscription(codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, lambda m: None, qos, raw=True)
+        loop.add(self.clock_sub, self._on_clock)
+        self.status_sub = node.create_subscription(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, lambda m: None,
+                                                   codecs.STATUS_QOS)
+        loop.add(self.status_sub, self._on_status, raw=False)
+
+        self.publish_state = raw_publisher(self.state_pub)
+        self.publish_ack = raw_publisher(self.ack_pub)
+        self.sim_clock = SimClock(node, cfg.use_sim_time)
+        self.n_inputs = len(sources)
+        self.k = 0                 # next tick to step
+        self.clock_k = -1          # latest tick seen on /clock
+        self.inbox: dict[int, list] = {}
+        self.ready = False
+        self.started = time.monotonic()
+        self.last_activity = self.started
+        self.next_check = 0.0
+        self.exit_code = 0
+        self.stop_reason = ""
+
+    # ------------------------------------------------------------------ handlers (hot path)
+    def _state_handler(self, i: int, codec: codecs.StateCodec):
+        decode, index = codec.decode, self.tick.index
+
+        def on_state(data: bytes) -> None:
+            sec, nanosec, names, values = decode(data)
+            k = index(sec, nanosec)
+            if k < self.k:
+                return
+            box = self.inbox.get(k)
+            if box is None:
+                box = self.inbox[k] = [None] * self.n_inputs
+            box[i] = (names, values)
+            if k == self.k and self.clock_k >= k:
+                self._advance()
+        return on_state
+
+    def _on_clock(self, data: bytes) -> None:
+        sec, nanosec = codecs.decode_clock(data)
+        k = self.tick.index(sec, nanosec)
+        if k > self.clock_k:
+            self.clock_k = k
+            self.sim_clock.set(sec * codecs.NS_PER_S + nanosec)
+            self.last_activity = time.monotonic()
+            self._advance()
+
+    def _advance(self) -> None:
+        bus = self.bus
+        while self.clock_k >= self.k:
+            k = self.k
+            if k > 0 and self.n_inputs:
+                box = self.inbox.get(k)
+                if box is None or None in box:
+                    return
+                del self.inbox[k]
+                for names, values in box:
+                    bus.update(zip(names, values))
+            out = self.subsystem.step(k * self.h, self.h, bus)
+            bus.update(out)
+            sec, nanosec = self.tick.stamp(k + 1)
+            self.publish_state(self.codec.encode(sec, nanosec, [out[n] for n in self.outputs]))
+            self.publish_ack(codecs.encode_clock(sec, nanosec))
+            self.k = k + 1
+
+    def _on_status(self, msg) -> None:
+        event, node, message = codecs.read_status(msg)
+        if node == self.name:
+            return
+        if event == codecs.STATUS_DONE and node == "conductor":
+            self.finished = True
+        elif event == codecs.STATUS_ERROR:
+            self.exit_code = 1
+            self.stop_reason = f"stopped: {node}: {message}"
+            self.finished = True
+
+    # ------------------------------------------------------------------ start-up and timeouts
+    def unmatched(self) -> list[str]:
+        missing = [codecs.state_topic(p) for p, s in zip(self.sources, self.input_subs) if s.get_publisher_count() < 1]
+        if self.clock_sub.get_publisher_count() < 1:
+            missing.append(codecs.CLOCK_TOPIC + " (no conductor)")
+        if self.state_pub.get_subscription_count() < self.expected_subscribers:
+            missing.append(f"{codecs.state_topic(self.name)} ({self.state_pub.get_subscription_count()} of "
+                           f"{self.expected_subscribers} subscribers)")
+        if self.ack_pub.get_subscription_count() < 1:
+            missing.append(codecs.ack_topic(self.name) + " (no conductor)")
+        return missing
+
+    def poll(self, now: float):
+        if not self.ready:
+            if now < self.next_check:
+                return self.next_check
+            self.next_check = now + 0.005
+            missing = self.unmatched()
+            if not missing:
+                self.ready = True
+                self.last_activity = now
+                self.ack_pub.publish(codecs.encode_clock(0, 0))
+                return None
+            if self.startup_timeout_s > 0 and now - self.started > self.startup_timeout_s:
+                raise RunFailure(f"{self.name}: not matched after {self.startup_timeout_s:g} s: {', '.join(missing)}")
+            return self.next_check
+        # the conductor names a silent participant within timeout_s; we only guard against a
+        # conductor that is gone (2 x timeout + 1 s), and before t0 against none turning up
+        limit = 2.0 * self.timeout_s + 1.0 if self.clock_k >= 0 and self.timeout_s > 0 else (
+            self.startup_timeout_s if self.clock_k < 0 else 0.0)
+        if limit > 0:
+            if now - self.last_activity > limit:
+                what = "no /clock tick" if self.clock_k >= 0 else "no conductor started the run"
+                raise RunFailure(f"{self.name}: {what} for {limit:g} s (waiting to step t = {self.k * self.h:.6g} s)")
+        return None
+
+    def report_error(self, message: str) -> None:
+        self.status_pub.publish(codecs.status_message(codecs.STATUS_ERROR, self.name, message))
