@@ -71,8 +71,10 @@ def main() -> int:
         if mode == "good":
             step_ready()
 
-    clock_sub = node.create_subscription(Clock, "/clock", on_clock, qos)
-    cvt_sub = node.create_subscription(JointState, "/tractor/cvt/state", on_cvt, qos)
+    # the lockstep streams are best effort (sensor-data convention): subscribe accordingly
+    stream_qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+    clock_sub = node.create_subscription(Clock, "/clock", on_clock, stream_qos)
+    cvt_sub = node.create_subscription(JointState, "/tractor/cvt/state", on_cvt, stream_qos)
     # ready once everyone who talks to us is matched: the conductor and the engine read our state
     deadline = time.monotonic() + 30.0
     while time.monotonic() < deadline and not (

@@ -165,11 +165,23 @@ def test_launch_equals_run_to_the_last_bit(mode, procs, reference, tmp_path):
 # ----------------------------------------------------------------------------- (2) repeatable
 def test_repeated_runs_are_identical(procs, tmp_path):
     runs = []
-    for i in range(2):
+    for i in range(3):
         rc, _out, err = procs.launch("--composed", "--duration", "5", "--quiet", "--timeseries", str(tmp_path / f"{i}.csv"))
         assert rc == 0, err
         runs.append((tmp_path / f"{i}.csv").read_bytes())
-    assert runs[0] == runs[1]
+    assert runs[0] == runs[1] == runs[2]
+
+
+def test_lost_state_message_is_recovered(procs, reference, tmp_path):
+    """Best-effort streams: a state message dropped on the way (fault injection) stalls the
+    barrier until the conductor re-announces the tick; the re-sent state restores the run, and
+    the numbers are still those of `tractor-sim run`."""
+    rc, _out, err = procs.launch("--duration", SHORT, "--quiet", "--json", str(tmp_path / "l.json"),
+                                 "--timeseries", str(tmp_path / "l.csv"),
+                                 env=_env(TRACTOR_SIM_DROP_STATE="cvt:50"))
+    assert rc == 0, err
+    assert json.loads((tmp_path / "l.json").read_text())["reannounced_ticks"] >= 1
+    _compare((tmp_path / "l.csv").read_bytes(), reference[0])
 
 
 # ----------------------------------------------------------------------------- (5) environment

@@ -42,9 +42,19 @@ CLOCK_TYPE = Clock
 ACK_TYPE = Clock
 STATUS_TYPE = DiagnosticStatus
 
-#: Reliable, keep-last 10, volatile: state, ack and clock topics.
-LOCKSTEP_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+#: State and /clock streams: BEST_EFFORT, keep-last 10 (the sensor-data / ClockQoS convention).
+#: Measured on 2 cores, separate processes: reliable 944 ticks/s, best effort 1,267 ticks/s (the
+#: reliable protocol's heartbeat/ACKNACK traffic costs more CPU than the data). A message lost on
+#: the way is recovered, not ignored: after REANNOUNCE_S of silence the conductor re-publishes the
+#: current tick, and every participant answers a repeated tick by re-sending its last two states
+#: (see participant.Participant._on_clock); duplicates are ignored by stamp. Subscribers of these
+#: topics must use a best-effort QoS (e.g. rclpy.qos.qos_profile_sensor_data): a reliable reader
+#: does not match a best-effort writer.
+LOCKSTEP_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST,
                           durability=DurabilityPolicy.VOLATILE)
+#: Acknowledgements (the t0 "ready" handshake; optional per-tick acks of external nodes): reliable.
+ACK_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                     durability=DurabilityPolicy.VOLATILE)
 STATUS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                         durability=DurabilityPolicy.VOLATILE)
 

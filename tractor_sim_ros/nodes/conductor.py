@@ -1,10 +1,12 @@
 """The conductor: owns /clock and the barrier, records the run.
 
-Before t0 it waits until every listed participant has acknowledged t0 ("matched and ready")
-and /clock has a subscriber per participant. Then, for k = 0 .. n-1: publish /clock t_k, wait
-for every participant's acknowledgement of t_k+1 and its state stamped t_k+1, merge the states
-into the bus and record it (exactly what ``run_cosimulation`` logs), publish t_k+1 (paced to
-the wall clock if ``rtf`` > 0). A participant that stays silent for ``timeout_s`` is named and
+Before t0 it waits until every listed participant has acknowledged t0 on its ack topic
+("matched and ready") and /clock has a subscriber per participant. Then, for k = 0 .. n-1:
+publish /clock t_k, wait for every participant's state stamped t_k+1 - that message is the
+participant's acknowledgement of t_k+1 - merge the states into the bus and record it (exactly
+what ``run_cosimulation`` logs), publish t_k+1 (paced to the wall clock if ``rtf`` > 0). After
+REANNOUNCE_S of silence it re-publishes t_k, which makes every participant re-send its last
+states (recovery of a lost best-effort message). A participant that stays silent for ``timeout_s`` is named and
 the run stops (status ``error`` on /tractor/lockstep/status); at the end the results are
 written and status ``done`` ends every participant.
 """
@@ -20,7 +22,7 @@ from . import codecs
 from .loop import Actor, SimClock, raw_publisher
 from .participant import RunFailure
 
-REANNOUNCE_S = 1.0
+REANNOUNCE_S = 0.25   # silence after which the current tick is re-published (lost-message recovery)
 
 
 class Conductor(Actor):
@@ -46,7 +48,8 @@ class Conductor(Actor):
         npart = len(self.participants)
         self.ack_subs, self.state_subs = [], []
         for i, p in enumerate(self.participants):
-            a = node.create_subscription(codecs.ACK_TYPE, codecs.ack_topic(p), lambda m: None, qos, raw=True)
+            a = node.create_subscription(codecs.ACK_TYPE, codecs.ack_topic(p), lambda m: None, codecs.ACK_QOS,
+                                         raw=True)
             s = node.create_subscription(codecs.STATE_TYPE, codecs.state_topic(p), lambda m: None, qos, raw=True)
             loop.add(a, self._ack_handler(i))
             loop.add(s, self._state_handler(i, codecs.StateCodec(outputs_of[p])))
@@ -55,9 +58,8 @@ class Conductor(Actor):
         self.publish_clock = raw_publisher(self.clock_pub)
         self.sim_clock = SimClock(node, cfg.use_sim_time)
         self.ready = [False] * npart
-        self.acked = [False] * npart
         self.states: list = [None] * npart
-        self.n_acked = self.n_states = 0
+        self.n_states = 0
         self.k = -1                 # last tick published; -1 = not started
         self.running = False
         self.started = time.monotonic()
@@ -70,21 +72,17 @@ class Conductor(Actor):
         self.output = None
         self._pending = 0
         self._last_reannounce = 0.0
+        self.reannounced = 0        # ticks re-published to recover a lost best-effort message
 
     # ------------------------------------------------------------------ handlers (hot path)
     def _ack_handler(self, i: int):
         index = self.tick.index
 
         def on_ack(data: bytes) -> None:
-            k = index(*codecs.decode_clock(data))
-            if not self.running:
-                if k == 0:
-                    self.ready[i] = True
-            elif k == self.k + 1 and not self.acked[i]:
-                self.acked[i] = True
-                self.n_acked += 1
-                if self.n_acked == len(self.acked) and self.n_states == len(self.states):
-                    self._complete()
+            # Before t0: the "ready" handshake. During the run a participant's state stamped
+            # t_k+1 is its acknowledgement; explicit per-tick acks are accepted and ignored.
+            if not self.running and index(*codecs.decode_clock(data)) == 0:
+                self.ready[i] = True
         return on_ack
 
     def _state_handler(self, i: int, codec: codecs.StateCodec):
@@ -95,7 +93,7 @@ class Conductor(Actor):
             if self.running and index(sec, nanosec) == self.k + 1 and self.states[i] is None:
                 self.states[i] = (names, values)
                 self.n_states += 1
-                if self.n_acked == len(self.acked) and self.n_states == len(self.states):
+                if self.n_states == len(self.states):
                     self._complete()
         return on_state
 
@@ -106,10 +104,8 @@ class Conductor(Actor):
             bus.update(zip(names, values))
         k = self.k + 1
         self.log.record(k * self.h, bus)
-        n = len(self.states)
-        self.states = [None] * n
-        self.acked = [False] * n
-        self.n_acked = self.n_states = 0
+        self.states = [None] * len(self.states)
+        self.n_states = 0
         if k == self.n and self.cfg.rtf <= 0:
             self.k = k
             self._finish()
@@ -174,12 +170,13 @@ class Conductor(Actor):
             return self.due
         silent = now - self.tick_wall
         if self.cfg.timeout_s > 0 and silent > self.cfg.timeout_s:
-            missing = [p for p, a, s in zip(self.participants, self.acked, self.states) if not a or s is None]
+            missing = [p for p, s in zip(self.participants, self.states) if s is None]
             raise RunFailure(f"no acknowledgement of t = {(self.k + 1) * self.h:.6g} s within {self.cfg.timeout_s:g} s "
                              f"from: {', '.join(missing)}")
         if silent > REANNOUNCE_S and now - self._last_reannounce > REANNOUNCE_S:
             # idempotent: participants ignore a tick they have already stepped
             self._last_reannounce = now
+            self.reannounced += 1
             self.clock_pub.publish(codecs.encode_clock(*self.tick.stamp(self.k)))
         return self.tick_wall + self.cfg.timeout_s if self.cfg.timeout_s > 0 else None
 
@@ -192,7 +189,8 @@ class Conductor(Actor):
         results = dict(out.results)
         results.update({"mode": out.mode, "scenario": sc.name, "step_s": sc.step_s, "variants": sc.variants,
                         "version": __version__, "ticks": self.n, "ticks_per_s": self.n / wall if wall > 0 else 0.0,
-                        "participants": list(self.participants), "rtf_target": self.cfg.rtf})
+                        "participants": list(self.participants), "rtf_target": self.cfg.rtf,
+                        "reannounced_ticks": self.reannounced})
         if self.pacing_errors:
             errs = self.pacing_errors
             results["pacing_error_max_s"] = max(abs(e) for e in errs)

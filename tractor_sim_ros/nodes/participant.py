@@ -3,8 +3,11 @@
 Tick k: once the /clock tick t_k has arrived and every input topic has delivered its state
 stamped t_k (for k = 0 the bus valid at t0, which every participant computes itself from the
 scenario, exactly as the in-process runner does), it calls ``step(k * H, H, bus)``, publishes
-its outputs stamped t_k+1 on /tractor/<name>/state and then acknowledges t_k+1 on
-/tractor/lockstep/ack/<name>.
+its outputs stamped t_k+1 on /tractor/<name>/state; that state message is its
+acknowledgement of t_k+1 (the conductor subscribes to every state topic anyway, to record the
+run, so a separate ack message would only double the publishes per tick). The ack topic
+/tractor/lockstep/ack/<name> carries the start-up handshake ("ready" = ack of t0); an external
+participant may also acknowledge each tick there, which the conductor accepts but does not need.
 
 Before t0 it waits until its subscriptions see their publishers and its publishers see their
 subscribers (the conductor and every participant consuming its outputs), then acknowledges t0
@@ -13,9 +16,20 @@ subscribers (the conductor and every participant consuming its outputs), then ac
 
 from __future__ import annotations
 
+import os
 import time
 
 from . import codecs
+
+#: Fault injection for the loss-recovery test: "NODE:K" makes NODE skip the first sending of
+#: its state stamped tick K, as if DDS had dropped it (best-effort streams may lose messages).
+DROP_STATE_ENV = "TRACTOR_SIM_DROP_STATE"
+
+
+def _drop_tick(name: str) -> int:
+    spec = os.environ.get(DROP_STATE_ENV, "")
+    node, _, tick = spec.partition(":")
+    return int(tick) if node == name and tick.isdigit() else -1
 from .loop import Actor, SimClock, raw_publisher
 
 
@@ -38,7 +52,7 @@ class Participant(Actor):
         self.codec = codecs.StateCodec(self.outputs)
         qos = codecs.LOCKSTEP_QOS
         self.state_pub = node.create_publisher(codecs.STATE_TYPE, codecs.state_topic(self.name), qos)
-        self.ack_pub = node.create_publisher(codecs.ACK_TYPE, codecs.ack_topic(self.name), qos)
+        self.ack_pub = node.create_publisher(codecs.ACK_TYPE, codecs.ack_topic(self.name), codecs.ACK_QOS)
         self.status_pub = node.create_publisher(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, codecs.STATUS_QOS)
         self.expected_subscribers = 1 + consumers_of.get(self.name, 0)
 
@@ -57,12 +71,13 @@ class Participant(Actor):
         loop.add(self.status_sub, self._on_status, raw=False)
 
         self.publish_state = raw_publisher(self.state_pub)
-        self.publish_ack = raw_publisher(self.ack_pub)
         self.sim_clock = SimClock(node, cfg.use_sim_time)
         self.n_inputs = len(sources)
         self.k = 0                 # next tick to step
         self.clock_k = -1          # latest tick seen on /clock
         self.inbox: dict[int, list] = {}
+        self.recent: tuple[bytes, ...] = ()   # the last two published states, for loss recovery
+        self.drop_tick = _drop_tick(self.name)
         self.ready = False
         self.started = time.monotonic()
         self.last_activity = self.started
@@ -95,6 +110,13 @@ class Participant(Actor):
             self.sim_clock.set(sec * codecs.NS_PER_S + nanosec)
             self.last_activity = time.monotonic()
             self._advance()
+        elif k == self.clock_k >= 0:
+            # The conductor re-announces a tick when it has waited too long: some best-effort
+            # message was lost. Re-send the states stamped t_k and t_k+1 (whichever a consumer
+            # or the conductor may be missing); receivers drop duplicates by stamp.
+            self.last_activity = time.monotonic()
+            for message in self.recent:
+                self.publish_state(message)
 
     def _advance(self) -> None:
         bus = self.bus
@@ -110,8 +132,12 @@ class Participant(Actor):
             out = self.subsystem.step(k * self.h, self.h, bus)
             bus.update(out)
             sec, nanosec = self.tick.stamp(k + 1)
-            self.publish_state(self.codec.encode(sec, nanosec, [out[n] for n in self.outputs]))
-            self.publish_ack(codecs.encode_clock(sec, nanosec))
+            # The state stamped t_k+1 is also this participant's acknowledgement of t_k+1: a
+            # second message per tick would cost a DDS publish (~85 us here) for no information.
+            message = self.codec.encode(sec, nanosec, [out[n] for n in self.outputs])
+            if k + 1 != self.drop_tick:
+                self.publish_state(message)
+            self.recent = (self.recent[-1], message) if self.recent else (message,)
             self.k = k + 1
 
     def _on_status(self, msg) -> None:
