@@ -8,7 +8,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 STAMP   = $(VENV)/.installed
 
-.PHONY: demo test bench venv clean
+.PHONY: demo run test bench venv clean
 
 venv: $(STAMP)
 
@@ -19,14 +19,19 @@ $(STAMP): setup.py setup.cfg package.xml
 	touch $(STAMP)
 
 demo: venv
+	mkdir -p out bags
+	$(VENV)/bin/tractor-sim launch config/scenarios/plough_1d.yaml --bag --json out/plough_1d.json --timeseries out/plough_1d.csv --plots out/plots
+
+run: venv
 	mkdir -p out
-	$(VENV)/bin/tractor-sim run config/scenarios/plough_1d.yaml --json out/plough_1d.json --timeseries out/plough_1d.csv --plots out/plots
+	$(VENV)/bin/tractor-sim run config/scenarios/plough_1d.yaml --json out/plough_1d_inprocess.json --plots out/plots_inprocess
 
 test: venv
 	$(PY) -m pytest -q test
 
 bench: venv
 	$(PY) bench/bench_inprocess.py
+	$(PY) bench/bench_lockstep.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

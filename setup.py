@@ -40,6 +40,6 @@ setup(
         "console_scripts": [
             "tractor-sim = tractor_sim_ros.cli:main",
         ] + [f"{node} = tractor_sim_ros.nodes.executables:{node}_main"
-             for node in ("engine", "tcu", "cvt", "body", "tyre_soil", "load", "conductor")],
+             for node in ("engine", "tcu", "cvt", "body", "tyre_soil", "load", "conductor", "recorder")],
     },
 )

@@ -5,7 +5,9 @@
 Runs `tractor-sim launch` with every node in its own process and with --composed, and prints
 ticks/s, the real-time factor and the CPU time per tick summed over every node process
 (measured inside the nodes from t0 to the end); then a --rtf 1.0 run for the pacing error.
-Targets: separate processes >= 10x real time, composed >= 30x. Also prints `tractor-sim run`.
+Targets: separate processes >= 10x real time, composed >= 30x. Also prints `tractor-sim run`,
+and the same two layouts with the recorder writing a bag: its cost (target <= 25 % of the
+lockstep rate) and the bag size per simulated minute.
 """
 
 import argparse
@@ -42,12 +44,21 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=320.0)
     ap.add_argument("--pacing", type=float, default=10.0, help="simulated seconds of the --rtf 1.0 run (0: skip)")
+    ap.add_argument("--no-record", dest="record", action="store_false",
+                    help="skip the runs with the recorder (recording cost, bag size)")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         d = ["--duration", f"{a.duration:g}"]
         rows = [("in-process (tractor-sim run)", run(["run", SCENARIO, *d], tmp, "run")),
                 ("separate processes", run(["launch", SCENARIO, *d], tmp, "separate")),
                 ("composed (one process)", run(["launch", SCENARIO, "--composed", *d], tmp, "composed"))]
+        if a.record:
+            rows += [("separate + recorder (bag)", run(["launch", SCENARIO, *d, "--bag", os.path.join(tmp, "b1")],
+                                                       tmp, "separate-bag")),
+                     ("composed + recorder (bag)", run(["launch", SCENARIO, "--composed", *d, "--bag",
+                                                        os.path.join(tmp, "b2")], tmp, "composed-bag"))]
+            sizes = [sum(os.path.getsize(os.path.join(tmp, b, f)) for f in os.listdir(os.path.join(tmp, b)))
+                     for b in ("b1", "b2")]
         print(f"\n{a.duration:g} s cycle at H = {rows[0][1]['step_s'] * 1e3:g} ms "
               f"({int(round(a.duration / rows[0][1]['step_s']))} ticks), {os.cpu_count()} cores")
         print(f"{'layout':<30} {'ticks/s':>9} {'RTF':>7} {'CPU/tick':>10} {'wall incl. start':>17}")
@@ -56,6 +67,15 @@ def main() -> int:
             tps = ticks / r["wall_s"]
             cpu = f"{r['cpu_per_tick_s'] * 1e6:.0f} us" if "cpu_per_tick_s" in r else "-"
             print(f"{label:<30} {tps:>9.0f} {r['real_time_factor']:>6.1f}x {cpu:>10} {r['total_wall_s']:>16.1f}s")
+        if a.record:
+            by = dict(rows)
+            for mode in ("separate", "composed"):
+                plain = by["separate processes" if mode == "separate" else "composed (one process)"]
+                rec = by[f"{mode} + recorder (bag)"]
+                cost = 1.0 - plain["wall_s"] / rec["wall_s"]
+                print(f"recording cost, {mode}: {100 * cost:.1f} % of the lockstep rate (target <= 25 %)")
+            per_min = sizes[0] / (a.duration / 60.0)
+            print(f"bag size (MCAP): {sizes[0] / 1e6:.1f} MB for {a.duration:g} s = {per_min / 1e6:.2f} MB per simulated minute")
         if a.pacing > 0:
             for label, extra in (("separate", []), ("composed", ["--composed"])):
                 r = run(["launch", SCENARIO, "--duration", f"{a.pacing:g}", "--rtf", "1.0", *extra], tmp, "paced")

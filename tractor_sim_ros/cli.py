@@ -97,6 +97,11 @@ def build_parser() -> argparse.ArgumentParser:
                     "LOCALHOST and a ROS_DOMAIN_ID are set for the nodes) unless --network is given.")
     _add_common(launch)
     launch.add_argument("--composed", action="store_true", help="all nodes in one process")
+    launch.add_argument("--bag", nargs="?", const="", default=None, metavar="PATH",
+                        help="record the run with the recorder node into a new rosbag2 bag at PATH (default "
+                             "location without PATH: bags/<scenario>-<timestamp>/); an existing path is refused")
+    launch.add_argument("--bag-storage", choices=("mcap", "sqlite3"), default="mcap",
+                        help="bag storage format (default mcap: what Foxglove and PlotJuggler open)")
     launch.add_argument("--without", action="append", default=[], metavar="NODE",
                         help="do not start the built-in NODE (repeatable): your own node speaks its topics and "
                              "acknowledges each tick instead")
@@ -206,6 +211,14 @@ def cmd_launch(args) -> int:
 
     for path, option in ((args.json, "--json"), (args.timeseries, "--timeseries")):
         _check_output_path(path, option)
+    bag = None
+    if args.bag is not None:
+        from .nodes.recorder import default_bag_path
+        bag = args.bag or default_bag_path(os.path.splitext(os.path.basename(args.scenario))[0])
+        if os.path.exists(bag):
+            raise ConfigError("bag path exists already; choose another (bags are never overwritten)", file="--bag",
+                              key=bag)
+        _check_output_path(bag, "--bag") if args.bag else os.makedirs(os.path.dirname(os.path.abspath(bag)), exist_ok=True)
     without = [n for item in args.without for n in item.split(",") if n]
     for name in without:
         if name not in SUBSYSTEMS:
@@ -221,16 +234,30 @@ def cmd_launch(args) -> int:
         _steps(scenario.duration_s, scenario.step_s)
     except ValueError as exc:
         raise ConfigError(str(exc), file="--duration") from None
+    import tempfile
+    scratch = tempfile.mkdtemp(prefix="tractor-plots-") if args.plots and not args.timeseries else None
+    timeseries = args.timeseries or (os.path.join(scratch, "ts.csv") if scratch else None)
     launcher = Launcher(args.scenario, composed=args.composed, without=without, duration_s=args.duration,
                         overrides=overrides, rtf=args.rtf, timeout_s=args.timeout,
-                        startup_timeout_s=args.startup_timeout, timeseries=args.timeseries, network=args.network,
-                        domain_id=args.domain_id, quiet=args.quiet)
+                        startup_timeout_s=args.startup_timeout, timeseries=timeseries, network=args.network,
+                        domain_id=args.domain_id, quiet=args.quiet, bag=bag, bag_storage=args.bag_storage)
     out = launcher.run()
+    if bag and os.path.isfile(os.path.join(bag, "metadata.yaml")):
+        print(f"tractor-sim: bag: {os.path.abspath(bag)}", file=sys.stderr)
     if out.code != 0:
         if out.code in (1, 2):
             print(f"tractor-sim: error: {out.message}", file=sys.stderr)
         return out.code
     results = out.results
+    if bag:
+        results["bag"] = os.path.abspath(bag)
+    if args.plots:
+        from .analysis.plots import write_all
+        from .core.results import read_timeseries_csv
+        write_all([(scenario.name, read_timeseries_csv(timeseries))], args.plots)
+        if scratch:
+            import shutil
+            shutil.rmtree(scratch, ignore_errors=True)
     if args.json:
         from .core.results import write_json
         write_json(args.json, results)

@@ -159,7 +159,7 @@ class Launcher:
                  duration_s: float | None = None, overrides: dict | None = None, rtf: float = 0.0,
                  timeout_s: float = 5.0, startup_timeout_s: float = 60.0, timeseries: str | None = None,
                  network: bool = False, domain_id: int | None = None, quiet: bool = False,
-                 log=None, python: str | None = None):
+                 log=None, python: str | None = None, bag: str | None = None, bag_storage: str = "mcap"):
         self.scenario_path = os.path.abspath(scenario_path)
         self.composed = composed
         self.without = tuple(without)
@@ -174,6 +174,8 @@ class Launcher:
         self.quiet = quiet
         self.log = log or (lambda text: print(f"tractor-sim launch: {text}", file=sys.stderr, flush=True))
         self.python = python or sys.executable
+        self.bag = os.path.abspath(bag) if bag else ""
+        self.bag_storage = bag_storage
         self.children: list[Child] = []
         self._signal: list[int] = []
 
@@ -193,6 +195,9 @@ class Launcher:
             "timeseries_csv": self.timeseries,
             "mode": "ros-composed" if self.composed else "ros-processes",
             "stats_dir": os.path.join(tmp, "stats"),
+            "observers": "recorder" if self.bag else "",
+            "bag_path": self.bag,
+            "bag_storage": self.bag_storage,
         }
         os.makedirs(values["stats_dir"], exist_ok=True)
         path = os.path.join(tmp, "tractor_nodes.yaml")
@@ -200,7 +205,7 @@ class Launcher:
         return path
 
     def _commands(self, params: str) -> list[tuple[str, list[str]]]:
-        builtins = [n for n in SUBSYSTEMS if n not in self.without]
+        builtins = [n for n in SUBSYSTEMS if n not in self.without] + (["recorder"] if self.bag else [])
         base = [self.python, "-m", "tractor_sim_ros.nodes.executables"]
         ros = ["--ros-args", "--params-file", params]
         if self.composed:

@@ -48,13 +48,15 @@ class BagWriter:
             raise ConfigError(f"unknown storage {storage!r}; valid: {', '.join(STORAGES)}", file=path)
         self.path = path
         self._writer = Writer(Path(path), version=9, storage_plugin=STORAGES[storage])
+        self.metadata: dict[str, str] = {}
         for key, value in (metadata or {}).items():
-            self._writer.set_custom_data(key, value)
+            self.set_metadata(key, value)
         self._writer.open()
         self._connections: dict[str, object] = {}
 
     def set_metadata(self, key: str, value: str) -> None:
         """Custom data stored in metadata.yaml when the bag is closed."""
+        self.metadata[key] = value
         self._writer.set_custom_data(key, value)
 
     def add_topic(self, topic: str, msgtype: str) -> None:

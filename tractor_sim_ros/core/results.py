@@ -97,6 +97,12 @@ def write_timeseries_csv(path: str, series: dict[str, np.ndarray]) -> None:
             writer.writerow([repr(float(v)) for v in row])
 
 
+def read_timeseries_csv(path: str) -> dict[str, np.ndarray]:
+    """Read a file written by :func:`write_timeseries_csv` back into SI arrays by column."""
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return {name: np.asarray(data[name], dtype=float) for name in data.dtype.names}
+
+
 def write_json(path: str, results: dict) -> None:
     with open(path, "w", encoding="utf-8") as fh:
         json.dump(results, fh, indent=2, sort_keys=True)

@@ -13,6 +13,7 @@ written and status ``done`` ends every participant.
 
 from __future__ import annotations
 
+import json
 import time
 
 from .. import __version__
@@ -47,6 +48,15 @@ class Conductor(Actor):
         loop.add(self.status_sub, self._on_status, raw=False)
         npart = len(self.participants)
         self.ack_subs, self.state_subs = [], []
+        self.observers = tuple(cfg.observers)
+        self.observer_acked = [0] * len(self.observers)       # newest tick each observer acknowledged
+        self.observer_ready = [False] * len(self.observers)
+        self.observer_subs = []
+        for j, o in enumerate(self.observers):
+            sub = node.create_subscription(codecs.ACK_TYPE, codecs.ack_topic(o), lambda m: None, codecs.ACK_QOS,
+                                           raw=True)
+            loop.add(sub, self._observer_handler(j))
+            self.observer_subs.append(sub)
         for i, p in enumerate(self.participants):
             a = node.create_subscription(codecs.ACK_TYPE, codecs.ack_topic(p), lambda m: None, codecs.ACK_QOS,
                                          raw=True)
@@ -85,6 +95,24 @@ class Conductor(Actor):
                 self.ready[i] = True
         return on_ack
 
+    def _observer_handler(self, j: int):
+        index = self.tick.index
+
+        def on_ack(data: bytes) -> None:
+            k = index(*codecs.decode_clock(data))
+            if not self.running:
+                if k == 0:
+                    self.observer_ready[j] = True
+            elif k > self.observer_acked[j]:
+                self.observer_acked[j] = k
+                if k == self.k + 1 and self.n_states == len(self.states) and self._observers_done():
+                    self._complete()
+        return on_ack
+
+    def _observers_done(self) -> bool:
+        k = self.k + 1
+        return all(a >= k for a in self.observer_acked)
+
     def _state_handler(self, i: int, codec: codecs.StateCodec):
         decode, index = codec.decode, self.tick.index
 
@@ -93,7 +121,7 @@ class Conductor(Actor):
             if self.running and index(sec, nanosec) == self.k + 1 and self.states[i] is None:
                 self.states[i] = (names, values)
                 self.n_states += 1
-                if self.n_states == len(self.states):
+                if self.n_states == len(self.states) and self._observers_done():
                     self._complete()
         return on_state
 
@@ -142,7 +170,7 @@ class Conductor(Actor):
 
     # ------------------------------------------------------------------ start-up, pacing, timeouts
     def unready(self) -> list[str]:
-        return [p for p, r in zip(self.participants, self.ready) if not r]
+        return [p for p, r in zip(self.participants + self.observers, self.ready + self.observer_ready) if not r]
 
     def poll(self, now: float):
         if not self.running:
@@ -171,6 +199,7 @@ class Conductor(Actor):
         silent = now - self.tick_wall
         if self.cfg.timeout_s > 0 and silent > self.cfg.timeout_s:
             missing = [p for p, s in zip(self.participants, self.states) if s is None]
+            missing += [o for o, a in zip(self.observers, self.observer_acked) if a < self.k + 1]
             raise RunFailure(f"no acknowledgement of t = {(self.k + 1) * self.h:.6g} s within {self.cfg.timeout_s:g} s "
                              f"from: {', '.join(missing)}")
         if silent > REANNOUNCE_S and now - self._last_reannounce > REANNOUNCE_S:
@@ -202,8 +231,10 @@ class Conductor(Actor):
             write_json(self.cfg.results_json, results)
         self.output = out
         self.results = results
-        self.report(codecs.STATUS_DONE, f"finished {self.n} ticks in {wall:.3f} s")
+        summary = {k: results[k] for k in ("wall_s", "real_time_factor", "ticks_per_s", "mode") if k in results}
+        self.report(codecs.STATUS_DONE, f"finished {self.n} ticks in {wall:.3f} s",
+                    results=json.dumps(summary, sort_keys=True))
         self.finished = True
 
-    def report(self, event: str, message: str) -> None:
-        self.status_pub.publish(codecs.status_message(event, self.name, message))
+    def report(self, event: str, message: str, **values) -> None:
+        self.status_pub.publish(codecs.status_message(event, self.name, message, **values))

@@ -21,7 +21,8 @@ from ..core.subsystems import Subsystem, build_subsystems
 
 PACKAGE = "tractor_sim_ros"
 SUBSYSTEMS = ("engine", "tcu", "cvt", "body", "tyre_soil", "load")
-NODES = SUBSYSTEMS + ("conductor",)
+OBSERVERS = ("recorder",)        # nodes that acknowledge every tick without a state topic of their own
+NODES = SUBSYSTEMS + ("conductor",) + OBSERVERS
 
 #: name -> (kind, default, description)
 PARAMETERS: dict[str, tuple[str, object, str]] = {
@@ -39,6 +40,10 @@ PARAMETERS: dict[str, tuple[str, object, str]] = {
     "timeseries_csv": ("string", "", "conductor: write the recorded time series here"),
     "mode": ("string", "ros", "conductor: the `mode` written into the results"),
     "stats_dir": ("string", "", "write per-process CPU statistics into this directory"),
+    "observers": ("string", "", "comma-separated nodes without a state topic that must acknowledge every "
+                                "tick (the recorder)"),
+    "bag_path": ("string", "", "recorder: the bag directory to create (must not exist)"),
+    "bag_storage": ("string", "mcap", "recorder: mcap (default) or sqlite3"),
 }
 _ROS_OWN = {"use_sim_time", "start_type_description_service"}
 
@@ -56,6 +61,9 @@ class RunConfig:
     mode: str
     stats_dir: str
     use_sim_time: bool
+    observers: tuple[str, ...] = ()
+    bag_path: str = ""
+    bag_storage: str = "mcap"
 
 
 def resolve_scenario(text: str) -> str:
@@ -117,6 +125,13 @@ def read_config(node, source: str = "--params-file") -> RunConfig:
     if bad or len(set(participants)) != len(participants) or not participants:
         raise ConfigError(f"expected distinct names among {', '.join(SUBSYSTEMS)}, got {list(participants)}",
                           file=source, key="participants")
+    observers = tuple(o.strip() for o in v["observers"].split(",") if o.strip())
+    if any(o not in OBSERVERS for o in observers) or len(set(observers)) != len(observers):
+        raise ConfigError(f"expected distinct names among {', '.join(OBSERVERS)}, got {list(observers)}",
+                          file=source, key="observers")
+    if v["bag_storage"] not in ("mcap", "sqlite3"):
+        raise ConfigError(f"unknown storage {v['bag_storage']!r}; valid: mcap, sqlite3", file=source,
+                          key="bag_storage")
     scenario = load_scenario(resolve_scenario(v["scenario"]), overrides, v["duration_s"] or None, v["step_s"] or None)
     try:
         steps = _steps(scenario.duration_s, scenario.step_s)
@@ -124,7 +139,7 @@ def read_config(node, source: str = "--params-file") -> RunConfig:
         raise ConfigError(str(exc), file=source, key="duration_s") from None
     return RunConfig(scenario, participants, steps, v["timeout_s"], v["startup_timeout_s"], v["rtf"],
                      v["results_json"], v["timeseries_csv"], v["mode"], v["stats_dir"],
-                     bool(node.get_parameter("use_sim_time").value))
+                     bool(node.get_parameter("use_sim_time").value), observers, v["bag_path"], v["bag_storage"])
 
 
 def build_run(scenario: Scenario) -> tuple[object, dict[str, Subsystem], dict[str, float]]:

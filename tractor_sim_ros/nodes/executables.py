@@ -98,9 +98,12 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
             outputs_of = producers(subsystems)
             if name == "conductor":
                 actor = Conductor(node, loop, cfg, models, bus0, outputs_of)
+            elif name == "recorder":
+                from .recorder import Recorder
+                actor = Recorder(node, loop, cfg, bus0, {s: subsystems[s].outputs for s in SUBSYSTEMS})
             else:
-                consumers = sum(1 for p in cfg.participants
-                                if p != name and set(subsystems[p].inputs) & set(outputs_of[name]))
+                consumers = len(cfg.observers) + sum(1 for p in cfg.participants
+                                                     if p != name and set(subsystems[p].inputs) & set(outputs_of[name]))
                 actor = Participant(node, loop, cfg, subsystems[name], bus0, outputs_of, {name: consumers})
             actors.append(actor)
         loop.actors = actors
@@ -126,6 +129,13 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
         code = EXIT_FAILED
         _report(actors, f"{type(exc).__name__}: {_one_line(exc)}")
     finally:
+        for a in actors:               # a recorder's bag stays readable whatever ended the run
+            close = getattr(a, "close", None)
+            if close is not None:
+                try:
+                    close()
+                except Exception as exc:
+                    print(f"{prog}: error: closing the bag: {_one_line(exc)}", file=sys.stderr)
         for a in actors:
             pub = getattr(a, "status_pub", None)
             if pub is not None:
@@ -167,6 +177,7 @@ body_main = _single("body")
 tyre_soil_main = _single("tyre_soil")
 load_main = _single("load")
 conductor_main = _single("conductor")
+recorder_main = _single("recorder")
 
 
 def main(args: list[str] | None = None) -> int:

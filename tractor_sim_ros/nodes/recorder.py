@@ -1,0 +1,164 @@
+"""The recorder: writes every ``/tractor/...`` topic and ``/clock`` of a run to a rosbag2 bag.
+
+Raw subscriptions; the bytes are stored as received (no re-serialisation: rclpy's
+``serialize_message`` reports estimated sizes that rosbags rejects), with the simulated time
+as the log time (a state's ``header.stamp``, a tick's ``clock`` value). Written with the
+``rosbags`` library (MCAP by default, SQLite3 as an option) - see ``analysis.bag``.
+
+It takes part in the lockstep as an *observer*: before t0 it acknowledges t0 once every
+topic it records is matched (so the conductor does not start without it and no tick is
+missed), and it acknowledges t_k+1 on /tractor/lockstep/ack/recorder once it has stored the
+state of every subsystem stamped t_k+1 (so nothing is lost: a best-effort message it missed
+is re-sent when the conductor re-announces the tick). The t0 states are the initial outputs
+every node computes from the scenario; the recorder encodes them itself, as the conductor
+records them in its time series.
+
+The bag is closed - metadata valid, readable - when the conductor reports ``done`` (with the
+run's results in the custom data), when any node reports an error, and on SIGINT/SIGTERM.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+
+from .. import __version__
+from ..analysis import bag as bagio
+from ..core.errors import ConfigError
+from . import codecs
+from .loop import Actor, raw_publisher
+
+_STAMP = struct.Struct("<iI")
+
+
+class Recorder(Actor):
+    name = "recorder"
+
+    def __init__(self, node, loop, cfg, bus0: dict[str, float], outputs_of: dict[str, tuple[str, ...]]):
+        self.node = node
+        self.cfg = cfg
+        self.tick = codecs.TickTime(cfg.scenario.step_s)
+        self.subsystems = tuple(outputs_of)
+        path = cfg.bag_path
+        if not path:
+            raise ConfigError("the recorder needs bag_path", file="--params-file", key="bag_path")
+        sc = cfg.scenario
+        self.writer = bagio.BagWriter(path, cfg.bag_storage, self._metadata(sc))
+        self.path = path
+        self.closed = False
+        self.exit_code = 0
+        qos = codecs.LOCKSTEP_QOS
+        self.writer.add_topic(codecs.CLOCK_TOPIC, bagio.CLOCK_TYPE)
+        self.clock_sub = node.create_subscription(codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, lambda m: None, qos, raw=True)
+        loop.add(self.clock_sub, self._on_clock)
+        self.state_subs = []
+        for i, sub in enumerate(self.subsystems):
+            topic = codecs.state_topic(sub)
+            self.writer.add_topic(topic, bagio.STATE_TYPE)
+            s = node.create_subscription(codecs.STATE_TYPE, topic, lambda m: None, qos, raw=True)
+            loop.add(s, self._state_handler(i, topic))
+            self.state_subs.append(s)
+        self.writer.add_topic(codecs.STATUS_TOPIC, "diagnostic_msgs/msg/DiagnosticStatus")
+        self.status_sub = node.create_subscription(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, lambda m: None,
+                                                   codecs.STATUS_QOS, raw=True)
+        loop.add(self.status_sub, self._on_status)
+        self.ack_pub = node.create_publisher(codecs.ACK_TYPE, codecs.ack_topic(self.name), codecs.ACK_QOS)
+        self.publish_ack = raw_publisher(self.ack_pub)
+        # t0: the initial outputs every node computes from the scenario
+        for sub in self.subsystems:
+            names = outputs_of[sub]
+            self.writer.write(codecs.state_topic(sub), 0,
+                              codecs.StateCodec(names).encode(0, 0, [bus0[n] for n in names]))
+        self.last_state = [0] * len(self.subsystems)     # tick of the newest stored state per topic
+        self.last_clock = -1
+        self.acked = 0                                    # newest tick acknowledged
+        self.ready = False
+        self.counts = {codecs.CLOCK_TOPIC: 0, **{codecs.state_topic(s): 1 for s in self.subsystems}}
+
+    def _metadata(self, sc) -> dict[str, str]:
+        def text(path: str) -> str:
+            with open(path, encoding="utf-8") as fh:
+                return fh.read()
+        info = {"scenario": sc.name, "variants": sc.variants, "step_s": sc.step_s, "duration_s": sc.duration_s,
+                "fuel_density_kg_per_m3": sc.params["engine"]["fuel_density_kg_per_m3"], "version": __version__,
+                "mode": self.cfg.mode, "participants": list(self.cfg.participants)}
+        return {bagio.META_RUN: json.dumps(info, sort_keys=True), bagio.META_SCENARIO_FILE: text(sc.path),
+                bagio.META_PARAMETER_FILE: text(sc.parameter_file),
+                bagio.META_OVERRIDES: json.dumps(sc.overrides, sort_keys=True)}
+
+    # ------------------------------------------------------------------ hot path
+    def _on_clock(self, data: bytes) -> None:
+        sec, nanosec = codecs.decode_clock(data)
+        k = self.tick.index(sec, nanosec)
+        if k > self.last_clock:                # re-announced ticks are stored once
+            self.last_clock = k
+            self.writer.write(codecs.CLOCK_TOPIC, sec * codecs.NS_PER_S + nanosec, data)
+            self.counts[codecs.CLOCK_TOPIC] += 1
+        self._maybe_ack()
+
+    def _state_handler(self, i: int, topic: str):
+        index = self.tick.index
+
+        def on_state(data: bytes) -> None:
+            sec, nanosec = _STAMP.unpack_from(data, 4)
+            k = index(sec, nanosec)
+            if k > self.last_state[i]:         # re-sent states are stored once
+                self.last_state[i] = k
+                self.writer.write(topic, sec * codecs.NS_PER_S + nanosec, data)
+                self.counts[topic] += 1
+                self._maybe_ack()
+        return on_state
+
+    def _maybe_ack(self) -> None:
+        k = min(self.last_state)
+        if self.ready and k > self.acked:
+            self.acked = k
+            self.publish_ack(codecs.encode_clock(*self.tick.stamp(k)))
+
+    def _on_status(self, data: bytes) -> None:
+        from rclpy.serialization import deserialize_message
+        msg = deserialize_message(data, codecs.STATUS_TYPE)
+        event, node, message = codecs.read_status(msg)
+        self.writer.write(codecs.STATUS_TOPIC, max(self.last_clock, 0) * self.tick.step_ns, data)
+        if event == codecs.STATUS_DONE and node == "conductor":
+            results = {kv.key: kv.value for kv in msg.values}.get("results")
+            if results:
+                info = json.loads(self.writer.metadata[bagio.META_RUN])
+                info.update(json.loads(results))
+                self.writer.set_metadata(bagio.META_RUN, json.dumps(info, sort_keys=True))
+            self.close()
+            self.finished = True
+        elif event == codecs.STATUS_ERROR:
+            self.close()
+            self.exit_code = 1
+            self.finished = True
+
+    # ------------------------------------------------------------------ start-up, end
+    def poll(self, now: float):
+        if not self.ready:
+            unmatched = [s for s in self.state_subs if s.get_publisher_count() < 1]
+            if not unmatched and self.clock_sub.get_publisher_count() >= 1 and self.ack_pub.get_subscription_count() >= 1:
+                self.ready = True
+                self.ack_pub.publish(codecs.encode_clock(0, 0))
+                return None
+            return now + 0.005
+        return None
+
+    def close(self) -> None:
+        """Finish the bag (idempotent); called at the end, on errors and on signals."""
+        if not self.closed:
+            self.closed = True
+            self.writer.close()
+
+
+def default_bag_path(scenario_name: str, now=None, root: str = "bags") -> str:
+    """``bags/<scenario>-<YYYYmmdd-HHMMSS>``, with a numeric suffix if that exists already."""
+    import datetime
+    stamp = (now or datetime.datetime.now()).strftime("%Y%m%d-%H%M%S")
+    base = os.path.join(root, f"{scenario_name}-{stamp}")
+    path, i = base, 1
+    while os.path.exists(path):
+        i += 1
+        path = f"{base}-{i}"
+    return path
