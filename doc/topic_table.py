@@ -17,16 +17,16 @@ def main():
         subs.setdefault(src, []).append(dst)
     print("| topic | type | publisher | subscribers | fields used (`name[i]` → `position[i]`, SI units in the name) |")
     print("|---|---|---|---|---|")
-    print("| `/clock` | rosgraph_msgs/Clock | conductor | every node | `clock`: tick time t_k = k·H |")
+    print("| `/clock` | rosgraph_msgs/Clock | conductor | every node, recorder | `clock`: tick time t_k = k·H [s, ns] |")
     for cls in CLASSES:
         fields = ", ".join(f"`{n}`" for n in cls.outputs)
         print(f"| `/tractor/{cls.name}/state` | sensor_msgs/JointState | {cls.name} | "
-              f"{', '.join(sorted(subs.get(cls.name, []))) + ', ' if subs.get(cls.name) else ''}conductor | "
+              f"{', '.join(sorted(subs.get(cls.name, []))) + ', ' if subs.get(cls.name) else ''}conductor, recorder | "
               f"`header.stamp` = time the values are valid at; {fields} |")
-    print("| `/tractor/lockstep/ack/<node>` | rosgraph_msgs/Clock | each participant | conductor | "
-          "`clock`: time of the outputs just published |")
-    print("| `/tractor/lockstep/status` | diagnostic_msgs/DiagnosticStatus | conductor, nodes | launcher | "
-          "`level`, `name`, `message` (done / error naming the silent node) |")
+    print("| `/tractor/lockstep/ack/<node>` | rosgraph_msgs/Clock | each participant; recorder | conductor | "
+          "`clock`: t0 = matched and ready; the recorder also acknowledges every stored tick t_k+1 |")
+    print("| `/tractor/lockstep/status` | diagnostic_msgs/DiagnosticStatus | conductor, nodes | every node, recorder | "
+          "`level`, `name`, `message` (one line), `values`: event = done/error, node, results |")
 
 
 if __name__ == "__main__":

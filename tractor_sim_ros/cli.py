@@ -1,7 +1,10 @@
 """``tractor-sim``: the command line of the virtual tractor.
 
     tractor-sim run SCENARIO [--set KEY=VALUE ...] [--duration S] [--step S] [--reference]
-                             [--json PATH] [--timeseries PATH.csv] [--quiet]
+                             [--json PATH] [--timeseries PATH.csv] [--plots DIR] [--bag PATH] [--quiet]
+    tractor-sim launch SCENARIO [--composed] [--without NODE ...] [--bag [PATH]] [--rtf X] ...
+    tractor-sim report BAG [BAG ...] [--json PATH] [--plots DIR]
+    tractor-sim play BAG [--rate X]
     tractor-sim launch SCENARIO [--composed] [--without NODE ...] [--duration S] [--set KEY=VALUE ...]
                                 [--json PATH] [--timeseries PATH.csv] [--rtf X] [--timeout S] [--network]
 
@@ -117,6 +120,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="leave ROS_AUTOMATIC_DISCOVERY_RANGE / ROS_DOMAIN_ID as they are (multi-machine runs)")
     launch.add_argument("--domain-id", type=int, metavar="N",
                         help="ROS_DOMAIN_ID for the nodes (default: $ROS_DOMAIN_ID, else one of our own)")
+    from .nodes.player import add_play_parser
+    add_play_parser(sub)
     rep = sub.add_parser(
         "report", help="results, plots and a summary page from one or more bags",
         description="Compute the results of a recorded run from its bag alone (the same keys as `run --json`), "
@@ -277,7 +282,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return {"run": cmd_run, "launch": cmd_launch, "report": cmd_report}[args.command](args)
+        from .nodes.player import cmd_play
+        return {"run": cmd_run, "launch": cmd_launch, "report": cmd_report, "play": cmd_play}[args.command](args)
     except ConfigError as exc:
         print(f"tractor-sim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -97,7 +97,7 @@ def _open(path: str) -> Reader:
         reader = Reader(Path(path))
         reader.open()
     except Exception as exc:   # rosbags raises several types for damaged bags
-        raise ConfigError(f"cannot open bag: {exc}", file=path) from None
+        raise ConfigError(f"cannot open bag: {' '.join(str(exc).split())}", file=path) from None
     return reader
 
 

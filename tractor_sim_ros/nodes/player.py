@@ -11,7 +11,11 @@ recorded bag on its topics, with /clock, so a controller can be tested against r
 * QoS: /clock and ``/tractor/<subsystem>/state`` are BEST_EFFORT keep-last 10 (``codecs.LOCKSTEP_QOS``;
   subscribe with a best-effort QoS, e.g. ``qos_profile_sensor_data``); every other topic is
   RELIABLE keep-last 100.
-* Pacing with ``time.monotonic``: log time / rate follows wall time (rate 0: as fast as possible).
+* Pacing with ``time.monotonic``: log time / rate follows wall time (rate 0: as fast as possible;
+  best effort means a subscriber that cannot keep up with a burst loses messages).
+* ``--wait-for-subscribers N``: before the first message, wait (at most ``--wait-timeout``, default
+  5 s) until every publisher has N matched subscriptions. After the last message the node stays
+  for 0.5 s so subscribers can take what was sent, then reliable topics wait for acknowledgements.
 * DDS discovery follows the environment (ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE), so the
   controller under test must run with the same settings.
 
@@ -26,6 +30,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
+import os
 import re
 import signal
 import sys
@@ -41,6 +46,11 @@ _LOCKSTEP_TOPIC = re.compile(r"^(/clock|/tractor/[^/]+/state)$")
 _TIME_LIMIT_NS = (2**31 - 1) * NS_PER_S        # builtin_interfaces/Time: int32 seconds
 _SLEEP_SLICE_S = 0.05                            # signals are seen at least this often while pacing
 _SETTLE_S = 0.2                                  # after matching: let the subscribers match us back
+#: After the last message, before the node (and its shared-memory segment) goes: best-effort
+#: writers have no acknowledgement to wait for, and messages a subscriber has not yet taken out
+#: of the writer's segment are lost when it is destroyed (measured: 0 to 50 of a 100-message
+#: burst lost without it, none with 0.1 s).
+_LINGER_S = 0.5
 _ACK_TIMEOUT_S = 1.0                             # reliable topics: wait for acknowledgements at the end
 
 
@@ -59,7 +69,9 @@ def add_play_parser(subparsers) -> argparse.ArgumentParser:
                       "`tractor-sim run --bag`")
     play.add_argument("--rate", type=float, default=1.0, metavar="X",
                       help="playback speed: 1.0 = recorded (simulated) time paced to the wall clock, 2.0 = twice "
-                           "as fast, 0.5 = half speed, 0 = as fast as possible (default 1.0)")
+                           "as fast, 0.5 = half speed, 0 = as fast as possible (default 1.0). Best-effort topics "
+                           "drop what a subscriber cannot keep up with: a burst of thousands of messages at rate 0 "
+                           "loses many")
     play.add_argument("--topics", nargs="+", action="extend", metavar="TOPIC",
                       help="play only these recorded topics (repeatable; default: all). /clock is always "
                            "published: recorded if the bag has it, else generated from the log time")
@@ -67,16 +79,19 @@ def add_play_parser(subparsers) -> argparse.ArgumentParser:
                       help="before the first message, wait until every played topic (and /clock) has at least N "
                            "matched subscribers, for at most --wait-timeout seconds, then play anyway "
                            "(default 0: start at once)")
-    play.add_argument("--wait-timeout", type=float, default=2.0, metavar="S",
-                      help="longest wait for --wait-for-subscribers, in seconds (default 2)")
+    play.add_argument("--network", action="store_true",
+                      help="leave ROS_AUTOMATIC_DISCOVERY_RANGE as it is (default: LOCALHOST, DDS stays on this machine)")
+    play.add_argument("--wait-timeout", type=float, default=5.0, metavar="S",
+                      help="longest wait for --wait-for-subscribers, in seconds (default 5; DDS discovery of a "
+                           "new process takes up to ~3 s)")
     play.set_defaults(func=cmd_play)
     return play
 
 
 def _check_args(args) -> float:
     rate = args.rate
-    if not (rate >= 0.0) or math.isinf(rate):
-        raise ConfigError(f"expected a number > 0 (or 0 = as fast as possible), got {rate!r}", file="--rate")
+    if not (rate >= 0.0) or math.isinf(rate) or 0.0 < rate < 1e-6:
+        raise ConfigError(f"expected a number >= 1e-6 (or 0 = as fast as possible), got {rate!r}", file="--rate")
     if args.wait_for_subscribers < 0:
         raise ConfigError(f"expected a count >= 0, got {args.wait_for_subscribers}", file="--wait-for-subscribers")
     if not (args.wait_timeout >= 0.0) or math.isinf(args.wait_timeout):
@@ -182,6 +197,8 @@ class _Stopped(Exception):
 def cmd_play(args) -> int:
     """Play the bag ``args.bag``; returns the exit code (ConfigError for bad input)."""
     rate = _check_args(args)
+    if not getattr(args, "network", False):        # DDS stays on this machine unless asked otherwise
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     from ..analysis.bag import _open
     signals = _Signals()
     signals.install()                          # before rclpy: a signal during start-up is not lost
@@ -222,7 +239,11 @@ def _play(reader, plan: _Plan, args, rate: float, signals: _Signals) -> int:
 
     stats = _Stats(rate)
     context = Context()
-    rclpy.init(args=[], context=context, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=[], context=context, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:
+        raise ConfigError(f"cannot start rclpy (check ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE): "
+                          f"{_one_line(exc)}") from None
     node = None
     publishers = []
     code = 0
@@ -230,18 +251,24 @@ def _play(reader, plan: _Plan, args, rate: float, signals: _Signals) -> int:
         node = Node(NODE_NAME, namespace=NODE_NAMESPACE, context=context)
         send = {}
         for topic, cls in plan.classes.items():
-            pub = node.create_publisher(cls, topic, _qos_for(topic))
+            try:
+                pub = node.create_publisher(cls, topic, _qos_for(topic))
+            except Exception as exc:
+                raise ConfigError(f"cannot publish this recorded topic: {_one_line(exc)}", file=args.bag,
+                                  key=topic) from None
             publishers.append(pub)
             send[topic] = raw_publisher(pub)
         clock_send = None
         if not plan.has_clock:
-            pub = node.create_publisher(codecs.CLOCK_TYPE, CLOCK_TOPIC, codecs.LOCKSTEP_QOS)
+            pub = node.create_publisher(codecs.CLOCK_TYPE, CLOCK_TOPIC, _qos_for(CLOCK_TOPIC))
             publishers.append(pub)
             clock_send = raw_publisher(pub)
         signals.check()
         if args.wait_for_subscribers > 0:
             _wait_for_subscribers(publishers, args.wait_for_subscribers, args.wait_timeout, signals)
         _stream(reader, plan, args.bag, rate, send, clock_send, signals, stats)
+        if stats.recorded and any(p.get_subscription_count() > 0 for p in publishers):
+            _sleep(_LINGER_S, signals)
     except _Stopped as exc:
         code = 128 + exc.signum
         print(f"tractor-sim play: stopped by {exc}", file=sys.stderr)
@@ -259,13 +286,22 @@ def _play(reader, plan: _Plan, args, rate: float, signals: _Signals) -> int:
     return code
 
 
+def _sleep(seconds: float, signals: _Signals) -> None:
+    end = time.monotonic() + seconds
+    while True:
+        signals.check()
+        left = end - time.monotonic()
+        if left <= 0:
+            return
+        time.sleep(min(left, _SLEEP_SLICE_S))
+
+
 def _wait_for_subscribers(publishers, count: int, timeout_s: float, signals: _Signals) -> None:
     deadline = time.monotonic() + timeout_s
     while True:
         short = [p for p in publishers if p.get_subscription_count() < count]
         if not short:
-            print(f"DEBUG matched after {time.monotonic() - deadline + timeout_s:.3f} at {time.monotonic():.3f}", file=sys.stderr)
-            time.sleep(_SETTLE_S)                # matching is per side: give the readers time to match us
+            _sleep(_SETTLE_S, signals)           # matching is per side: give the readers time to match us
             return
         if time.monotonic() >= deadline:
             names = ", ".join(f"{p.topic_name} ({p.get_subscription_count()})" for p in short[:5])
