@@ -52,6 +52,7 @@ class Conductor(Actor):
         self.observer_acked = [0] * len(self.observers)       # newest tick each observer acknowledged
         self.observer_ready = [False] * len(self.observers)
         self.observer_subs = []
+        self.taps = []            # recorders in this process, fed with the bytes taken here
         for j, o in enumerate(self.observers):
             sub = node.create_subscription(codecs.ACK_TYPE, codecs.ack_topic(o), lambda m: None, codecs.ACK_QOS,
                                            raw=True)
@@ -109,6 +110,16 @@ class Conductor(Actor):
                     self._complete()
         return on_ack
 
+    def attach_tap(self, tap, observer: str) -> None:
+        """A recorder hosted in this process: it gets every state this conductor takes and every
+        tick it publishes, synchronously, so it needs no subscriptions and no acknowledgements
+        of its own (it stops being an observer the barrier waits for)."""
+        self.taps.append(tap)
+        if observer in self.observers:
+            j = self.observers.index(observer)
+            self.observer_ready[j] = True
+            self.observer_acked[j] = 2 ** 62
+
     def _observers_done(self) -> bool:
         k = self.k + 1
         return all(a >= k for a in self.observer_acked)
@@ -121,6 +132,8 @@ class Conductor(Actor):
             if self.running and index(sec, nanosec) == self.k + 1 and self.states[i] is None:
                 self.states[i] = (names, values)
                 self.n_states += 1
+                for tap in self.taps:
+                    tap.store_state(self.participants[i], data)
                 if self.n_states == len(self.states) and self._observers_done():
                     self._complete()
         return on_state
@@ -161,7 +174,10 @@ class Conductor(Actor):
         self.tick_wall = now
         sec, nanosec = self.tick.stamp(k)
         self.sim_clock.set(sec * codecs.NS_PER_S + nanosec)
-        self.publish_clock(codecs.encode_clock(sec, nanosec))
+        data = codecs.encode_clock(sec, nanosec)
+        self.publish_clock(data)
+        for tap in self.taps:
+            tap.store_clock(data)
 
     def _on_status(self, msg) -> None:
         event, node, message = codecs.read_status(msg)

@@ -100,10 +100,14 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
                 actor = Conductor(node, loop, cfg, models, bus0, outputs_of)
             elif name == "recorder":
                 from .recorder import Recorder
-                actor = Recorder(node, loop, cfg, bus0, {s: subsystems[s].outputs for s in SUBSYSTEMS})
+                host = next((a for a in actors if isinstance(a, Conductor)), None)    # composed: tap it
+                actor = Recorder(node, loop, cfg, bus0, {s: subsystems[s].outputs for s in SUBSYSTEMS}, host)
             else:
-                consumers = len(cfg.observers) + sum(1 for p in cfg.participants
-                                                     if p != name and set(subsystems[p].inputs) & set(outputs_of[name]))
+                # observers subscribe to every state, except a recorder tapping a conductor in this process
+                tapped = {"conductor", "recorder"} <= set(names)
+                subscribing = [o for o in cfg.observers if not (tapped and o == "recorder")]
+                consumers = len(subscribing) + sum(1 for p in cfg.participants
+                                                   if p != name and set(subsystems[p].inputs) & set(outputs_of[name]))
                 actor = Participant(node, loop, cfg, subsystems[name], bus0, outputs_of, {name: consumers})
             actors.append(actor)
         loop.actors = actors

@@ -35,7 +35,8 @@ _STAMP = struct.Struct("<iI")
 class Recorder(Actor):
     name = "recorder"
 
-    def __init__(self, node, loop, cfg, bus0: dict[str, float], outputs_of: dict[str, tuple[str, ...]]):
+    def __init__(self, node, loop, cfg, bus0: dict[str, float], outputs_of: dict[str, tuple[str, ...]],
+                 conductor=None):
         self.node = node
         self.cfg = cfg
         self.tick = codecs.TickTime(cfg.scenario.step_s)
@@ -50,15 +51,22 @@ class Recorder(Actor):
         self.exit_code = 0
         qos = codecs.LOCKSTEP_QOS
         self.writer.add_topic(codecs.CLOCK_TOPIC, bagio.CLOCK_TYPE)
-        self.clock_sub = node.create_subscription(codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, lambda m: None, qos, raw=True)
-        loop.add(self.clock_sub, self._on_clock)
-        self.state_subs = []
-        for i, sub in enumerate(self.subsystems):
-            topic = codecs.state_topic(sub)
-            self.writer.add_topic(topic, bagio.STATE_TYPE)
-            s = node.create_subscription(codecs.STATE_TYPE, topic, lambda m: None, qos, raw=True)
-            loop.add(s, self._state_handler(i, topic))
-            self.state_subs.append(s)
+        for sub in self.subsystems:
+            self.writer.add_topic(codecs.state_topic(sub), bagio.STATE_TYPE)
+        self.tapped = conductor is not None
+        self.clock_sub, self.state_subs = None, []
+        if self.tapped:
+            # Same process as the conductor: take the bytes it receives (see Conductor.attach_tap).
+            self._store = {sub: self._state_handler(i, codecs.state_topic(sub)) for i, sub in enumerate(self.subsystems)}
+            conductor.attach_tap(self, self.name)
+        else:
+            self.clock_sub = node.create_subscription(codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, lambda m: None, qos,
+                                                      raw=True)
+            loop.add(self.clock_sub, self._on_clock)
+            for i, sub in enumerate(self.subsystems):
+                s = node.create_subscription(codecs.STATE_TYPE, codecs.state_topic(sub), lambda m: None, qos, raw=True)
+                loop.add(s, self._state_handler(i, codecs.state_topic(sub)))
+                self.state_subs.append(s)
         self.writer.add_topic(codecs.STATUS_TOPIC, "diagnostic_msgs/msg/DiagnosticStatus")
         self.status_sub = node.create_subscription(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, lambda m: None,
                                                    codecs.STATUS_QOS, raw=True)
@@ -73,7 +81,7 @@ class Recorder(Actor):
         self.last_state = [0] * len(self.subsystems)     # tick of the newest stored state per topic
         self.last_clock = -1
         self.acked = 0                                    # newest tick acknowledged
-        self.ready = False
+        self.ready = self.tapped
         self.counts = {codecs.CLOCK_TOPIC: 0, **{codecs.state_topic(s): 1 for s in self.subsystems}}
 
     def _metadata(self, sc) -> dict[str, str]:
@@ -110,9 +118,17 @@ class Recorder(Actor):
                 self._maybe_ack()
         return on_state
 
+    def store_state(self, subsystem: str, data: bytes) -> None:
+        """Tap: a state the conductor in this process has just taken."""
+        self._store[subsystem](data)
+
+    def store_clock(self, data: bytes) -> None:
+        """Tap: a tick the conductor in this process has just published."""
+        self._on_clock(data)
+
     def _maybe_ack(self) -> None:
         k = min(self.last_state)
-        if self.ready and k > self.acked:
+        if self.ready and not self.tapped and k > self.acked:
             self.acked = k
             self.publish_ack(codecs.encode_clock(*self.tick.stamp(k)))
 
