@@ -209,7 +209,7 @@ def cmd_run(args) -> int:
 def cmd_launch(args) -> int:
     from .core.params import parse_set_options
     from .core.results import format_table
-    from .core.runner import _steps
+    from .core.runner import step_count
     from .core.scenario import load_scenario
     from .launcher import Launcher
     from .nodes.config import SUBSYSTEMS
@@ -236,7 +236,7 @@ def cmd_launch(args) -> int:
     overrides = parse_set_options(args.overrides)
     scenario = load_scenario(args.scenario, overrides, args.duration)     # bad input: exit 2 before any node
     try:
-        _steps(scenario.duration_s, scenario.step_s)
+        step_count(scenario.duration_s, scenario.step_s)
     except ValueError as exc:
         raise ConfigError(str(exc), file="--duration") from None
     import tempfile

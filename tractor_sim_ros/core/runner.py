@@ -28,14 +28,17 @@ class RunOutput:
     mode: str
 
 
-def _steps(duration_s: float, step_s: float) -> int:
+def step_count(duration_s: float, step_s: float) -> int:
+    """Number of macro steps in ``duration_s``; ValueError unless it is a whole number."""
     n = int(round(duration_s / step_s))
     if abs(n * step_s - duration_s) > 1e-9 * max(1.0, duration_s):
         raise ValueError(f"duration {duration_s} s is not a whole number of steps of {step_s} s")
     return n
 
 
-def _finish(models: TractorModels, log: TimeSeries, wall: float, mode: str) -> RunOutput:
+def finish_run(models: TractorModels, log: TimeSeries, wall: float, mode: str) -> RunOutput:
+    """Time series, cycle results, wall time and real-time factor of a finished run (every
+    runner, in-process or ROS, ends here, so their results are computed identically)."""
     density = models.engine.fuel_density_kg_per_m3
     series = log.as_dict(density)
     res = cycle_results(series, density)
@@ -50,7 +53,7 @@ def run_cosimulation(scenario: Scenario, progress: ProgressCallback | None = Non
     init = steady_start(models)
     subsystems, bus = build_subsystems(models, init)
     h = scenario.step_s
-    n = _steps(scenario.duration_s, h)
+    n = step_count(scenario.duration_s, h)
     log = TimeSeries(n)
     report_every = max(1, int(round(1.0 / h)))
     start = time.perf_counter()
@@ -66,7 +69,7 @@ def run_cosimulation(scenario: Scenario, progress: ProgressCallback | None = Non
         if progress is not None and k % report_every == 0:
             progress((k + 1) * h, scenario.duration_s)
     wall = time.perf_counter() - start
-    return _finish(models, log, wall, "in-process")
+    return finish_run(models, log, wall, "in-process")
 
 
 class ReferenceModel:
@@ -136,7 +139,7 @@ def run_reference(scenario: Scenario, progress: ProgressCallback | None = None) 
     ctrl = models.new_controller()
     cmd = ctrl.initialise(init.engine_speed_rad_s)
     h = scenario.step_s
-    n = _steps(scenario.duration_s, h)
+    n = step_count(scenario.duration_s, h)
     sub = max(1, int(round(h / scenario.reference_step_s)))
     dt = h / sub
     y = [init.engine_speed_rad_s, init.injection_fraction, init.vehicle_speed_m_s, init.position_m]
@@ -165,4 +168,4 @@ def run_reference(scenario: Scenario, progress: ProgressCallback | None = None) 
         if progress is not None and k % report_every == 0:
             progress((k + 1) * h, scenario.duration_s)
     wall = time.perf_counter() - start
-    return _finish(models, log, wall, "reference")
+    return finish_run(models, log, wall, "reference")

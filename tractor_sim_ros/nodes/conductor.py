@@ -18,7 +18,7 @@ import time
 
 from .. import __version__
 from ..core.results import TimeSeries, write_json, write_timeseries_csv
-from ..core.runner import _finish
+from ..core.runner import finish_run
 from . import codecs
 from .loop import Actor, SimClock, raw_publisher
 from .participant import RunFailure
@@ -229,7 +229,7 @@ class Conductor(Actor):
     def _finish(self) -> None:
         wall = time.monotonic() - self.t_start
         self.cpu_s = time.process_time() - self.cpu_start
-        out = _finish(self.models, self.log, wall, self.cfg.mode)
+        out = finish_run(self.models, self.log, wall, self.cfg.mode)
         sc = self.cfg.scenario
         results = dict(out.results)
         results.update({"mode": out.mode, "scenario": sc.name, "step_s": sc.step_s, "variants": sc.variants,

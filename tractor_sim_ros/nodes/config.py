@@ -15,7 +15,7 @@ import yaml
 
 from ..core.errors import ConfigError
 from ..core.initial import steady_start
-from ..core.runner import _steps
+from ..core.runner import step_count
 from ..core.scenario import Scenario, load_scenario
 from ..core.subsystems import Subsystem, build_subsystems
 
@@ -134,7 +134,7 @@ def read_config(node, source: str = "--params-file") -> RunConfig:
                           key="bag_storage")
     scenario = load_scenario(resolve_scenario(v["scenario"]), overrides, v["duration_s"] or None, v["step_s"] or None)
     try:
-        steps = _steps(scenario.duration_s, scenario.step_s)
+        steps = step_count(scenario.duration_s, scenario.step_s)
     except ValueError as exc:
         raise ConfigError(str(exc), file=source, key="duration_s") from None
     return RunConfig(scenario, participants, steps, v["timeout_s"], v["startup_timeout_s"], v["rtf"],
