@@ -207,23 +207,17 @@ def cmd_run(args) -> int:
 
 
 def cmd_launch(args) -> int:
+    import shutil
+    import tempfile
+
     from .core.params import parse_set_options
     from .core.results import format_table
-    from .core.runner import step_count
     from .core.scenario import load_scenario
     from .launcher import Launcher
     from .nodes.config import SUBSYSTEMS
 
-    for path, option in ((args.json, "--json"), (args.timeseries, "--timeseries")):
+    for path, option in ((args.json, "--json"), (args.timeseries, "--timeseries"), (args.bag or None, "--bag")):
         _check_output_path(path, option)
-    bag = None
-    if args.bag is not None:
-        from .nodes.recorder import default_bag_path
-        bag = args.bag or default_bag_path(os.path.splitext(os.path.basename(args.scenario))[0])
-        if os.path.exists(bag):
-            raise ConfigError("bag path exists already; choose another (bags are never overwritten)", file="--bag",
-                              key=bag)
-        _check_output_path(bag, "--bag") if args.bag else os.makedirs(os.path.dirname(os.path.abspath(bag)), exist_ok=True)
     without = [n for item in args.without for n in item.split(",") if n]
     for name in without:
         if name not in SUBSYSTEMS:
@@ -235,34 +229,39 @@ def cmd_launch(args) -> int:
         raise ConfigError(f"expected 0..232, got {args.domain_id}", file="--domain-id")
     overrides = parse_set_options(args.overrides)
     scenario = load_scenario(args.scenario, overrides, args.duration)     # bad input: exit 2 before any node
-    try:
-        step_count(scenario.duration_s, scenario.step_s)
-    except ValueError as exc:
-        raise ConfigError(str(exc), file="--duration") from None
-    import tempfile
+    bag = None
+    if args.bag is not None:
+        from .nodes.recorder import default_bag_path
+        bag = args.bag or default_bag_path(scenario.name)
+        if os.path.exists(bag):
+            raise ConfigError("bag path exists already; choose another (bags are never overwritten)", file="--bag",
+                              key=bag)
+        os.makedirs(os.path.dirname(os.path.abspath(bag)), exist_ok=True)
+    # --plots without --timeseries: the conductor writes the series to a scratch file
     scratch = tempfile.mkdtemp(prefix="tractor-plots-") if args.plots and not args.timeseries else None
-    timeseries = args.timeseries or (os.path.join(scratch, "ts.csv") if scratch else None)
-    launcher = Launcher(args.scenario, composed=args.composed, without=without, duration_s=args.duration,
-                        overrides=overrides, rtf=args.rtf, timeout_s=args.timeout,
-                        startup_timeout_s=args.startup_timeout, timeseries=timeseries, network=args.network,
-                        domain_id=args.domain_id, quiet=args.quiet, bag=bag, bag_storage=args.bag_storage)
-    out = launcher.run()
-    if bag and os.path.isfile(os.path.join(bag, "metadata.yaml")):
-        print(f"tractor-sim: bag: {os.path.abspath(bag)}", file=sys.stderr)
-    if out.code != 0:
-        if out.code in (1, 2):
-            print(f"tractor-sim: error: {out.message}", file=sys.stderr)
-        return out.code
+    try:
+        timeseries = args.timeseries or (os.path.join(scratch, "ts.csv") if scratch else None)
+        launcher = Launcher(args.scenario, composed=args.composed, without=without, duration_s=args.duration,
+                            overrides=overrides, rtf=args.rtf, timeout_s=args.timeout,
+                            startup_timeout_s=args.startup_timeout, timeseries=timeseries, network=args.network,
+                            domain_id=args.domain_id, quiet=args.quiet, bag=bag, bag_storage=args.bag_storage)
+        out = launcher.run()
+        if bag and os.path.isfile(os.path.join(bag, "metadata.yaml")):
+            print(f"tractor-sim: bag: {os.path.abspath(bag)}", file=sys.stderr)
+        if out.code != 0:
+            if out.code in (1, 2):
+                print(f"tractor-sim: error: {out.message}", file=sys.stderr)
+            return out.code
+        if args.plots:
+            from .analysis.plots import write_all
+            from .core.results import read_timeseries_csv
+            write_all([(scenario.name, read_timeseries_csv(timeseries))], args.plots)
+    finally:
+        if scratch:
+            shutil.rmtree(scratch, ignore_errors=True)
     results = out.results
     if bag:
         results["bag"] = os.path.abspath(bag)
-    if args.plots:
-        from .analysis.plots import write_all
-        from .core.results import read_timeseries_csv
-        write_all([(scenario.name, read_timeseries_csv(timeseries))], args.plots)
-        if scratch:
-            import shutil
-            shutil.rmtree(scratch, ignore_errors=True)
     if args.json:
         from .core.results import write_json
         write_json(args.json, results)
