@@ -198,3 +198,20 @@ def test_infeasible_start(capsys):
     """25 deg uphill at 30 km/h needs ~400 kW: a clear error, not a solver traceback."""
     _bad(capsys, ["run", SCENARIO, "--duration", "1", "--set", "vehicle.slope_deg=25",
                   "--set", "cycle.target_ground_speed_kmh=30"], "no steady start")
+
+
+def test_run_that_cannot_go_on_is_one_clear_line(capsys):
+    """200 kN exceeds the traction limit: the run stops with exit 1 and says why."""
+    code = main(["run", SCENARIO, "--duration", "100", "--quiet", "--set", "cycle.peak_pull_kn=200"])
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and len(err.splitlines()) == 1 and "dragged backwards" in err and "Traceback" not in err
+
+
+def test_output_path_that_is_a_directory(tmp_path, capsys):
+    _bad(capsys, ["run", SCENARIO, "--duration", "1", "--quiet", "--json", str(tmp_path)], str(tmp_path))
+
+
+def test_unknown_override_in_scenario_names_the_scenario(config_copy, capsys):
+    sc = config_copy / "scenarios" / "plough_1d.yaml"
+    _edit_yaml(sc, lambda d: d.__setitem__("overrides", {"vehicle.mass_kgg": 1}))
+    _bad(capsys, ["run", str(sc), "--set", "vehicle.mass_kg=12000"], "plough_1d.yaml", "overrides.vehicle.mass_kgg")

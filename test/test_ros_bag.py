@@ -92,6 +92,10 @@ def test_bag_readable_after_sigint(procs, tmp_path):
     counts = _read_all(bag)
     assert counts["/clock"] > 100
     assert all(counts[t] >= counts["/clock"] for t in STATE_TOPICS)
+    from tractor_sim_ros.cli import main           # the report works on what was recorded, and says so
+    assert main(["report", str(bag), "--json", str(tmp_path / "rep.json")]) == 0
+    rep = json.loads((tmp_path / "rep.json").read_text())
+    assert rep["complete"] is False and 1.0 < rep["duration_s"] < 60.0
 
 
 def test_bag_readable_after_a_participant_failure(procs, tmp_path):

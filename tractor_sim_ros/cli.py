@@ -1,15 +1,13 @@
 """``tractor-sim``: the command line of the virtual tractor.
 
-    tractor-sim run SCENARIO [--set KEY=VALUE ...] [--duration S] [--step S] [--reference]
-                             [--json PATH] [--timeseries PATH.csv] [--plots DIR] [--bag PATH] [--quiet]
-    tractor-sim launch SCENARIO [--composed] [--without NODE ...] [--bag [PATH]] [--rtf X] ...
-    tractor-sim report BAG [BAG ...] [--json PATH] [--plots DIR]
-    tractor-sim play BAG [--rate X]
-    tractor-sim launch SCENARIO [--composed] [--without NODE ...] [--duration S] [--set KEY=VALUE ...]
-                                [--json PATH] [--timeseries PATH.csv] [--rtf X] [--timeout S] [--network]
+    tractor-sim run SCENARIO ...     one process, no ROS (the in-process co-simulation)
+    tractor-sim launch SCENARIO ...  the ROS 2 nodes in /clock lockstep (separate or composed)
+    tractor-sim report BAG ...       results, plots and a summary from bags alone
+    tractor-sim play BAG ...         republish a bag with /clock
 
-Bad input (unknown variant or key, wrong type or range, broken CSV, missing file) prints one
-line naming the file, key and value, and exits with code 2.
+``tractor-sim COMMAND --help`` explains every option. Bad input (unknown variant or key, wrong
+type or range, broken CSV, missing file, not a bag) prints one line naming the file, key and
+value, and exits with code 2; a run that cannot go on exits with code 1.
 """
 
 from __future__ import annotations
@@ -20,7 +18,7 @@ import sys
 import time
 
 from . import __version__
-from .core.errors import ConfigError
+from .core.errors import ConfigError, SimulationError
 
 EXIT_BAD_INPUT = 2
 
@@ -231,7 +229,7 @@ def cmd_launch(args) -> int:
     scenario = load_scenario(args.scenario, overrides, args.duration)     # bad input: exit 2 before any node
     bag = None
     if args.bag is not None:
-        from .nodes.recorder import default_bag_path
+        from .analysis.bag import default_bag_path
         bag = args.bag or default_bag_path(scenario.name)
         if os.path.exists(bag):
             raise ConfigError("bag path exists already; choose another (bags are never overwritten)", file="--bag",
@@ -285,6 +283,12 @@ def main(argv: list[str] | None = None) -> int:
         return {"run": cmd_run, "launch": cmd_launch, "report": cmd_report, "play": cmd_play}[args.command](args)
     except ConfigError as exc:
         print(f"tractor-sim: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except SimulationError as exc:
+        print(f"tractor-sim: error: the run failed: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:          # an output path that cannot be written (a directory, no permission, disk full)
+        print(f"tractor-sim: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("tractor-sim: interrupted", file=sys.stderr)

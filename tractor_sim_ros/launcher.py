@@ -334,6 +334,10 @@ class Launcher:
             if rc < 0:
                 self.log(f"conductor (pid {self.children[0].pid}) {self._describe(rc)}")
             return LaunchResult(code, None, "the run failed", pids)
+        recorder = next((c for c in self.children if c.name == "recorder"), None)
+        if recorder is not None and recorder.proc.poll() != 0:
+            state = "still running" if recorder.proc.poll() is None else self._describe(recorder.proc.returncode)
+            return LaunchResult(EXIT_FAILED, None, f"the recorder {state}: the bag may be incomplete", pids)
         try:
             with open(os.path.join(tmp, "results.json"), encoding="utf-8") as fh:
                 results = json.load(fh)

@@ -31,6 +31,18 @@ SUBSYSTEM_TOPICS = tuple(f"/tractor/{s}/state" for s in ("engine", "tcu", "cvt",
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 NS_PER_S = 1_000_000_000
 
+def default_bag_path(scenario_name: str, now=None, root: str = "bags") -> str:
+    """``bags/<scenario>-<YYYYmmdd-HHMMSS>``, with a numeric suffix if that exists already."""
+    import datetime
+    stamp = (now or datetime.datetime.now()).strftime("%Y%m%d-%H%M%S")
+    base = os.path.join(root, f"{scenario_name}-{stamp}")
+    path, i = base, 1
+    while os.path.exists(path):
+        i += 1
+        path = f"{base}-{i}"
+    return path
+
+
 #: Custom-data keys of a run's bag (all strings, as rosbag2 requires).
 META_RUN = "tractor_sim_ros.run"              # JSON: scenario, mode, variants, step_s, fuel density, version, wall_s, rtf
 META_SCENARIO_FILE = "tractor_sim_ros.scenario_file"     # text of the scenario YAML
@@ -128,9 +140,18 @@ def read_series(path: str) -> tuple[dict[str, np.ndarray], dict[str, str]]:
         reader.close()
     custom = bag_custom_data(path)
     stamps = sorted(rows)
-    absent = [s for s in RECORDED_SIGNALS if any(s not in rows[k] for k in stamps)]
-    if absent:
-        raise ConfigError(f"signals missing at some ticks: {', '.join(absent[:5])}", file=path)
+    complete = [all(s in rows[k] for s in RECORDED_SIGNALS) for k in stamps]
+    # A run stopped by a signal or a failure may end inside a tick: drop the unfinished last ticks.
+    while stamps and not complete[-1]:
+        stamps.pop()
+        complete.pop()
+    if not all(complete):
+        k = stamps[complete.index(False)]
+        missing = [s for s in RECORDED_SIGNALS if s not in rows[k]]
+        raise ConfigError(f"damaged bag: at t = {k / NS_PER_S:g} s the signals {', '.join(missing[:5])} are missing",
+                          file=path)
+    if len(stamps) < 2:
+        raise ConfigError("the bag holds less than one complete tick", file=path)
     series = {"t_s": np.array(stamps, dtype=np.float64) / NS_PER_S}
     for name in RECORDED_SIGNALS:
         series[name] = np.array([rows[k][name] for k in stamps])

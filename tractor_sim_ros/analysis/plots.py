@@ -16,6 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..core.results import trapezoid_integral  # noqa: E402
+
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 AXLES = ("front", "rear")
 
@@ -25,7 +27,7 @@ def relative_slip(series: dict) -> np.ndarray:
     (MODEL.md §6); the mean is the time average over the run."""
     t = series["t_s"]
     di = series["slip_rear"] - series["slip_front"]
-    mean = np.trapezoid(di, t) / (t[-1] - t[0])
+    mean = trapezoid_integral(di, t) / (t[-1] - t[0])
     return di / mean - 1.0
 
 

@@ -37,6 +37,8 @@ def bag_results(path: str) -> tuple[dict, dict]:
         raise ConfigError(f"bag metadata has no usable {META_RUN!r} entry (fuel density, scenario)",
                           file=path) from None
     results = cycle_results(series, density)
+    if "duration_s" in run:     # False for a run stopped early (SIGINT, a failure): averages over what ran
+        results["complete"] = abs(results["duration_s"] - float(run["duration_s"])) < 0.5 * float(run["step_s"])
     for key in ("wall_s", "real_time_factor", "mode", "scenario", "variants", "step_s", "version"):
         if key in run:
             results[key] = run[key]

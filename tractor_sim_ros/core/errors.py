@@ -14,3 +14,11 @@ class ConfigError(ValueError):
         parts = [p for p in (file, key) if p]
         prefix = ": ".join(parts)
         super().__init__(f"{prefix}: {message}" if prefix else message)
+
+
+class SimulationError(RuntimeError):
+    """A run that cannot go on (e.g. the engine left its speed envelope: stall or overspeed).
+
+    The message says what, where and when (simulated time); the CLI prints it as one line and
+    exits with code 1.
+    """

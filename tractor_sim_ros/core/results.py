@@ -29,11 +29,6 @@ RECORDED_SIGNALS: tuple[str, ...] = (
     "transmission_input_torque_nm", "output_shaft_speed_rad_s", "output_shaft_torque_nm", "ratio_factor",
 )
 
-#: Columns derived after the run: name -> (function of the series dict)
-DERIVED_COLUMNS = ("fuel_l_per_h", "range")
-
-RESULT_KEYS = ("fuel_l_per_h", "driveline_efficiency", "distance_m", "slip_front_mean", "slip_rear_mean",
-               "duration_s", "wall_s", "real_time_factor")
 
 
 class TimeSeries:
@@ -62,7 +57,8 @@ class TimeSeries:
         return out
 
 
-def _trapz(y: np.ndarray, t: np.ndarray) -> float:
+def trapezoid_integral(y: np.ndarray, t: np.ndarray) -> float:
+    """Trapezoidal integral of y over t (numpy 1.x and 2.x)."""
     return float(np.trapezoid(y, t)) if hasattr(np, "trapezoid") else float(np.trapz(y, t))
 
 
@@ -70,15 +66,15 @@ def cycle_results(series: dict[str, np.ndarray], fuel_density_kg_per_m3: float) 
     """The cycle averages of MODEL.md §6 from a time series (see module doc for definitions)."""
     t = series["t_s"]
     duration = float(t[-1] - t[0])
-    e_in = _trapz(series["p_in_w"], t)
-    e_out = _trapz(series["p_out_w"], t)
-    fuel_kg = _trapz(series["fuel_rate_kg_s"], t)
+    e_in = trapezoid_integral(series["p_in_w"], t)
+    e_out = trapezoid_integral(series["p_out_w"], t)
+    fuel_kg = trapezoid_integral(series["fuel_rate_kg_s"], t)
     return {
         "fuel_l_per_h": fuel_kg / duration / fuel_density_kg_per_m3 * 1e3 * 3600.0,
         "driveline_efficiency": e_out / e_in if e_in > 0.0 else math.nan,
         "distance_m": float(series["position_m"][-1] - series["position_m"][0]),
-        "slip_front_mean": _trapz(series["slip_front"], t) / duration,
-        "slip_rear_mean": _trapz(series["slip_rear"], t) / duration,
+        "slip_front_mean": trapezoid_integral(series["slip_front"], t) / duration,
+        "slip_rear_mean": trapezoid_integral(series["slip_rear"], t) / duration,
         "duration_s": duration,
     }
 

@@ -16,7 +16,7 @@ from .assembly import TractorModels
 from .initial import InitialState, steady_start
 from .results import TimeSeries, cycle_results
 from .scenario import Scenario
-from .subsystems import build_subsystems
+from .subsystems import build_subsystems, check_envelope, check_not_dragged_back
 
 ProgressCallback = Callable[[float, float], None]   # (simulated time, total) -> None
 
@@ -150,6 +150,8 @@ def run_reference(scenario: Scenario, progress: ProgressCallback | None = None) 
     log.record(0.0, ref.bus(0.0, y, cmd))
     for k in range(n):
         t0 = k * h
+        check_envelope(models.engine, y[0], t0)
+        check_not_dragged_back(y[2], models.cycle.pull(t0), t0)
         new_cmd = ctrl.update(t0, h, y[0])     # sampled at t_k, applied from t_k+1 (as in the co-simulation)
         rng, u, w_req = cmd.range_index, cmd.pump_setting, cmd.engine_speed_request_rad_s
         for j in range(sub):

@@ -75,6 +75,10 @@ def load_scenario(path: str, overrides: dict[str, Any] | None = None, duration_s
     scenario_overrides = raw.get("overrides") or {}
     if not isinstance(scenario_overrides, dict):
         raise ConfigError("overrides must be a mapping of dotted keys", file=path, key="overrides")
+    from .params import ALL_KEYS
+    for key in scenario_overrides:     # checked here so an error names the scenario, not --set
+        if key not in ALL_KEYS:
+            raise ConfigError("no such parameter key", file=path, key=f"overrides.{key}")
     merged = {**scenario_overrides, **(overrides or {})}
     params = load_parameters(param_path, merged, override_source="--set" if overrides else path)
     h = step_s if step_s is not None else _positive(raw, "step_s", path)
@@ -88,7 +92,7 @@ def load_scenario(path: str, overrides: dict[str, Any] | None = None, duration_s
         raise ConfigError(f"duration {duration!r} s must be positive", file="--duration")
     steps = duration / h
     if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
-        raise ConfigError(f"duration {duration:g} s is not a whole number of steps of {h:g} s", file=path,
-                          key="duration_s")
+        raise ConfigError(f"duration {duration:g} s is not a whole number of steps of {h:g} s",
+                          file="--duration" if duration_s is not None else path, key="duration_s")
     return Scenario(str(raw["name"]), os.path.abspath(path), os.path.abspath(param_path), variants, h, h_ref,
                     float(duration), params, merged)

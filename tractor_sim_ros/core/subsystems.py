@@ -31,6 +31,7 @@ import math
 
 from ..models.cvt_controller import CvtController
 from .assembly import TractorModels
+from .errors import SimulationError
 from .initial import InitialState
 
 AXLES = ("front", "rear")
@@ -60,6 +61,30 @@ class Subsystem:
         raise NotImplementedError
 
 
+def check_envelope(engine, speed_rad_s: float, t: float) -> None:
+    """Stop the run when the engine leaves its speed envelope (MODEL.md §1: the left/right
+    bounds): below the minimum it stalls, above the maximum it overspeeds; the torque tables are
+    not valid there."""
+    if not engine.min_speed_rad_s <= speed_rad_s <= engine.max_speed_rad_s:
+        rpm = 60.0 / (2.0 * math.pi)
+        what = "stalled" if speed_rad_s < engine.min_speed_rad_s else "overspeeds"
+        raise SimulationError(f"engine {what}: {speed_rad_s * rpm:.0f} rpm at t = {t:.2f} s, outside "
+                              f"[{engine.min_speed_rad_s * rpm:.0f}, {engine.max_speed_rad_s * rpm:.0f}] rpm")
+
+
+#: Backward speed at which a pulled tractor counts as dragged back by its load [m/s].
+DRAGGED_BACK_M_S = -0.1
+
+
+def check_not_dragged_back(speed_m_s: float, pull_n: float, t: float) -> None:
+    """The drawbar load is a force time history (MODEL.md §5), valid while the tractor moves
+    forward against it; a brake trailer or implement cannot drag a stopped tractor backwards.
+    Stop with a clear message instead of integrating a meaningless reverse run."""
+    if speed_m_s < DRAGGED_BACK_M_S and pull_n > 0.0:
+        raise SimulationError(f"the tractor cannot hold the drawbar pull of {pull_n / 1e3:.1f} kN: dragged backwards "
+                              f"at {speed_m_s:.2f} m/s at t = {t:.2f} s (traction limit reached)")
+
+
 class EngineSubsystem(Subsystem):
     """Engine + ECU governor + fuel (``engine.diesel_governor``): speed in, torque out."""
 
@@ -82,6 +107,7 @@ class EngineSubsystem(Subsystem):
 
     def step(self, t, h, bus):
         w = bus["engine_speed_rad_s"]
+        check_envelope(self.engine, w, t)
         self.z = self.engine.advance_injection(self.z, bus["engine_speed_request_rad_s"], w, h)
         return self._outputs(w)
 
@@ -212,6 +238,7 @@ class BodySubsystem(Subsystem):
         return self._outputs()
 
     def step(self, t, h, bus):
+        check_not_dragged_back(self.v, bus["pull_n"], t)
         m = self.body.mass_kg
         v_op = bus["tyre_speed_op_m_s"]
         beta = (bus["dfx_dv_front"] + bus["dfx_dv_rear"]) / m

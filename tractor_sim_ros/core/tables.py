@@ -79,7 +79,15 @@ def load_fuel_map(path: str, full_load_speed_rad_s, full_load_torque_nm) -> Fuel
     if speed_rad_s[0] > lo + 1e-6 or speed_rad_s[-1] < hi - 1e-6:
         raise ConfigError(f"fuel map covers {speeds_rpm[0]:g}-{speeds_rpm[-1]:g} rpm, less than the "
                           "full-load curve's speed range", file=path)
-    return FuelMap(speed_rad_s, np.asarray(fractions), np.array(fuel) / 3600.0)
+    top = np.array([rows[-1, 1] for rows in per_speed])
+    # The map must cover the configured envelope: above its top torque it would be extrapolated.
+    covered = np.interp(full_load_speed_rad_s, speed_rad_s, top)
+    for w, t_full, t_map in zip(full_load_speed_rad_s, full_load_torque_nm, covered):
+        if t_full > 1.01 * t_map:
+            raise ConfigError(f"full-load torque {t_full:g} N·m at {w * 60.0 / (2.0 * math.pi):g} rpm exceeds the "
+                              f"fuel map's top torque {t_map:.1f} N·m there: the map does not cover the envelope",
+                              file=path)
+    return FuelMap(speed_rad_s, np.asarray(fractions), np.array(fuel) / 3600.0, top)
 
 
 def load_cycle(path: str, peak_pull_n: float) -> DrawbarCycle:

@@ -14,15 +14,19 @@ from scipy.interpolate import RectBivariateSpline
 
 @dataclass(frozen=True)
 class FuelMap:
-    """Fuel mass flow on a grid of engine speed x load fraction (torque / full-load torque).
+    """Fuel mass flow on a grid of engine speed x load fraction.
 
-    ``fuel_kg_s[i, j]`` is the flow at ``speed_rad_s[i]`` and ``load_fraction[j]``. Interpolation
-    is bilinear (scipy ``RectBivariateSpline`` with kx = ky = 1), clamped at the grid edges.
+    ``fuel_kg_s[i, j]`` is the flow at ``speed_rad_s[i]`` and torque
+    ``load_fraction[j] * max_torque_nm[i]`` - the map's own top torque at that speed, so the map
+    keeps its physical meaning (fuel at an absolute brake torque) whatever full-load curve is
+    configured. Interpolation is bilinear in (speed, torque / map top torque) (scipy
+    ``RectBivariateSpline`` with kx = ky = 1), clamped at the grid edges.
     """
 
     speed_rad_s: np.ndarray
     load_fraction: np.ndarray
     fuel_kg_s: np.ndarray
+    max_torque_nm: np.ndarray
 
     def __post_init__(self) -> None:
         spline = RectBivariateSpline(self.speed_rad_s, self.load_fraction, self.fuel_kg_s, kx=1, ky=1)
@@ -30,11 +34,11 @@ class FuelMap:
         object.__setattr__(self, "_w_lo", float(self.speed_rad_s[0]))
         object.__setattr__(self, "_w_hi", float(self.speed_rad_s[-1]))
 
-    def __call__(self, speed_rad_s: float, load_fraction: float) -> float:
-        """Fuel flow [kg/s] at a speed [rad/s] and load fraction [-] (both clamped to the grid)."""
+    def __call__(self, speed_rad_s: float, torque_nm: float) -> float:
+        """Fuel flow [kg/s] at a speed [rad/s] and brake torque [N·m] (clamped to the grid)."""
         w = min(max(speed_rad_s, self._w_lo), self._w_hi)
-        f = min(max(load_fraction, 0.0), 1.0)
-        return float(self._spline.ev(w, f))
+        f = torque_nm / float(np.interp(w, self.speed_rad_s, self.max_torque_nm))
+        return float(self._spline.ev(w, min(max(f, 0.0), 1.0)))
 
 
 class DieselEngine:
@@ -117,7 +121,7 @@ class DieselEngine:
 
     # ------------------------------------------------------------------ fuel
     def fuel_rate_kg_s(self, speed_rad_s: float, torque_nm: float, injection_fraction: float) -> float:
-        """Fuel mass flow [kg/s] from the map at (w, T_e / T_M(w)).
+        """Fuel mass flow [kg/s] from the map at (w, T_e).
 
         Zero when z = 0 (overrun cut-off). Between z = 0 and the z at which Eq. 1 gives zero
         torque (``z0 = k_m/(1 + k_m)``), the map has no data (negative brake torque): the flow is
@@ -128,7 +132,7 @@ class DieselEngine:
         if torque_nm <= 0.0:
             share = min(injection_fraction / self._z_zero_torque, 1.0)
             return share * self.fuel_map(speed_rad_s, 0.0)
-        return self.fuel_map(speed_rad_s, torque_nm / self.full_load_torque(speed_rad_s))
+        return self.fuel_map(speed_rad_s, torque_nm)
 
     def fuel_volume_rate_l_per_h(self, fuel_rate_kg_s: float) -> float:
         """Convert kg/s to L/h (only at the boundary: reports, tables)."""

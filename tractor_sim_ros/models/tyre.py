@@ -190,7 +190,6 @@ class AxleContact:
 class PacejkaContact:
     """Axle contact with the simplified Pacejka wheel (``tyre.simplified_pacejka``)."""
 
-    has_mobility = False
 
     def __init__(self, law: SimplifiedPacejka, slip_definition: str, regularisation_m_s: float):
         self.law = law
@@ -215,7 +214,6 @@ class BrixiusContact:
     With the 1-D body the tyre deflection is static: ``delta = Fz_wheel / k_z``.
     """
 
-    has_mobility = True
 
     def __init__(self, law: Brixius, slip_definition: str, regularisation_m_s: float, cone_index_pa: float):
         self.law = law

@@ -161,6 +161,9 @@ class StateCodec:
         msg = deserialize_message(data, JointState)
         if len(msg.position) != len(msg.name):
             raise ValueError(f"JointState with {len(msg.name)} names but {len(msg.position)} positions")
+        missing = [n for n in self.names if n not in msg.name]
+        if missing:      # e.g. a user's node that forgot or misspelt a signal: never run on stale values
+            raise ValueError(f"state message without the signals {', '.join(missing)}")
         return msg.header.stamp.sec, msg.header.stamp.nanosec, tuple(msg.name), tuple(msg.position)
 
 

@@ -106,7 +106,8 @@ class Conductor(Actor):
                     self.observer_ready[j] = True
             elif k > self.observer_acked[j]:
                 self.observer_acked[j] = k
-                if k == self.k + 1 and self.n_states == len(self.states) and self._observers_done():
+                if (self.due is None and k == self.k + 1 and self.n_states == len(self.states)
+                        and self._observers_done()):
                     self._complete()
         return on_ack
 
@@ -129,7 +130,9 @@ class Conductor(Actor):
 
         def on_state(data: bytes) -> None:
             sec, nanosec, names, values = decode(data)
-            if self.running and index(sec, nanosec) == self.k + 1 and self.states[i] is None:
+            # while a paced tick waits for its wall time (due set), states of the tick just
+            # completed may be re-sent: they must not complete it twice
+            if self.running and self.due is None and index(sec, nanosec) == self.k + 1 and self.states[i] is None:
                 self.states[i] = (names, values)
                 self.n_states += 1
                 for tap in self.taps:
@@ -196,7 +199,8 @@ class Conductor(Actor):
             waiting = self.unready()
             clock_subs = self.clock_pub.get_subscription_count()
             unmatched_states = [p for p, s in zip(self.participants, self.state_subs) if s.get_publisher_count() < 1]
-            if not waiting and not unmatched_states and clock_subs >= len(self.participants):
+            clock_readers = len(self.participants) + len(self.observers) - len(self.taps)
+            if not waiting and not unmatched_states and clock_subs >= clock_readers:
                 self.running = True
                 self.cpu_start = time.process_time()
                 self.t_start = time.monotonic()

@@ -140,6 +140,7 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
                     close()
                 except Exception as exc:
                     print(f"{prog}: error: closing the bag: {_one_line(exc)}", file=sys.stderr)
+                    code = max(code, EXIT_FAILED)
         for a in actors:
             pub = getattr(a, "status_pub", None)
             if pub is not None:

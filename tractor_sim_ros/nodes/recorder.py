@@ -46,43 +46,47 @@ class Recorder(Actor):
             raise ConfigError("the recorder needs bag_path", file="--params-file", key="bag_path")
         sc = cfg.scenario
         self.writer = bagio.BagWriter(path, cfg.bag_storage, self._metadata(sc))
-        self.path = path
-        self.closed = False
-        self.exit_code = 0
-        qos = codecs.LOCKSTEP_QOS
-        self.writer.add_topic(codecs.CLOCK_TOPIC, bagio.CLOCK_TYPE)
-        for sub in self.subsystems:
-            self.writer.add_topic(codecs.state_topic(sub), bagio.STATE_TYPE)
-        self.tapped = conductor is not None
-        self.clock_sub, self.state_subs = None, []
-        if self.tapped:
-            # Same process as the conductor: take the bytes it receives (see Conductor.attach_tap).
-            self._store = {sub: self._state_handler(i, codecs.state_topic(sub)) for i, sub in enumerate(self.subsystems)}
-            conductor.attach_tap(self, self.name)
-        else:
-            self.clock_sub = node.create_subscription(codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, lambda m: None, qos,
-                                                      raw=True)
-            loop.add(self.clock_sub, self._on_clock)
-            for i, sub in enumerate(self.subsystems):
-                s = node.create_subscription(codecs.STATE_TYPE, codecs.state_topic(sub), lambda m: None, qos, raw=True)
-                loop.add(s, self._state_handler(i, codecs.state_topic(sub)))
-                self.state_subs.append(s)
-        self.writer.add_topic(codecs.STATUS_TOPIC, "diagnostic_msgs/msg/DiagnosticStatus")
-        self.status_sub = node.create_subscription(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, lambda m: None,
-                                                   codecs.STATUS_QOS, raw=True)
-        loop.add(self.status_sub, self._on_status)
-        self.ack_pub = node.create_publisher(codecs.ACK_TYPE, codecs.ack_topic(self.name), codecs.ACK_QOS)
-        self.publish_ack = raw_publisher(self.ack_pub)
-        # t0: the initial outputs every node computes from the scenario
-        for sub in self.subsystems:
-            names = outputs_of[sub]
-            self.writer.write(codecs.state_topic(sub), 0,
-                              codecs.StateCodec(names).encode(0, 0, [bus0[n] for n in names]))
-        self.last_state = [0] * len(self.subsystems)     # tick of the newest stored state per topic
-        self.last_clock = -1
-        self.acked = 0                                    # newest tick acknowledged
-        self.ready = self.tapped
-        self.counts = {codecs.CLOCK_TOPIC: 0, **{codecs.state_topic(s): 1 for s in self.subsystems}}
+        try:
+            self.path = path
+            self.closed = False
+            self.exit_code = 0
+            qos = codecs.LOCKSTEP_QOS
+            self.writer.add_topic(codecs.CLOCK_TOPIC, bagio.CLOCK_TYPE)
+            for sub in self.subsystems:
+                self.writer.add_topic(codecs.state_topic(sub), bagio.STATE_TYPE)
+            self.tapped = conductor is not None
+            self.clock_sub, self.state_subs = None, []
+            if self.tapped:
+                # Same process as the conductor: take the bytes it receives (see Conductor.attach_tap).
+                self._store = {sub: self._state_handler(i, codecs.state_topic(sub)) for i, sub in enumerate(self.subsystems)}
+                conductor.attach_tap(self, self.name)
+            else:
+                self.clock_sub = node.create_subscription(codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, lambda m: None, qos,
+                                                          raw=True)
+                loop.add(self.clock_sub, self._on_clock)
+                for i, sub in enumerate(self.subsystems):
+                    s = node.create_subscription(codecs.STATE_TYPE, codecs.state_topic(sub), lambda m: None, qos, raw=True)
+                    loop.add(s, self._state_handler(i, codecs.state_topic(sub)))
+                    self.state_subs.append(s)
+            self.writer.add_topic(codecs.STATUS_TOPIC, "diagnostic_msgs/msg/DiagnosticStatus")
+            self.status_sub = node.create_subscription(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, lambda m: None,
+                                                       codecs.STATUS_QOS, raw=True)
+            loop.add(self.status_sub, self._on_status)
+            self.ack_pub = node.create_publisher(codecs.ACK_TYPE, codecs.ack_topic(self.name), codecs.ACK_QOS)
+            self.publish_ack = raw_publisher(self.ack_pub)
+            # t0: the initial outputs every node computes from the scenario
+            for sub in self.subsystems:
+                names = outputs_of[sub]
+                self.writer.write(codecs.state_topic(sub), 0,
+                                  codecs.StateCodec(names).encode(0, 0, [bus0[n] for n in names]))
+            self.last_state = [0] * len(self.subsystems)     # tick of the newest stored state per topic
+            self.last_clock = -1
+            self.acked = 0                                    # newest tick acknowledged
+            self.ready = self.tapped
+            self.counts = {codecs.CLOCK_TOPIC: 0, **{codecs.state_topic(s): 1 for s in self.subsystems}}
+        except BaseException:
+            self.writer.close()            # never leave a bag without metadata behind
+            raise
 
     def _metadata(self, sc) -> dict[str, str]:
         def text(path: str) -> str:
@@ -127,7 +131,8 @@ class Recorder(Actor):
         self._on_clock(data)
 
     def _maybe_ack(self) -> None:
-        k = min(self.last_state)
+        # t_k+1 is acknowledged once every state stamped t_k+1 and the tick t_k itself are stored
+        k = min(min(self.last_state), self.last_clock + 1)
         if self.ready and not self.tapped and k > self.acked:
             self.acked = k
             self.publish_ack(codecs.encode_clock(*self.tick.stamp(k)))
@@ -166,15 +171,3 @@ class Recorder(Actor):
         if not self.closed:
             self.closed = True
             self.writer.close()
-
-
-def default_bag_path(scenario_name: str, now=None, root: str = "bags") -> str:
-    """``bags/<scenario>-<YYYYmmdd-HHMMSS>``, with a numeric suffix if that exists already."""
-    import datetime
-    stamp = (now or datetime.datetime.now()).strftime("%Y%m%d-%H%M%S")
-    base = os.path.join(root, f"{scenario_name}-{stamp}")
-    path, i = base, 1
-    while os.path.exists(path):
-        i += 1
-        path = f"{base}-{i}"
-    return path
