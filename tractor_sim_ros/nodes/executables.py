@@ -115,7 +115,10 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
         loop.run()
         code = max((getattr(a, "exit_code", 0) for a in actors), default=0)
         ticks = max((getattr(a, "k", 0) for a in actors), default=0)
-        _write_stats(cfg.stats_dir, names, time.process_time() - cpu0, time.monotonic() - wall0, ticks)
+        # from the first tick on (start-up and DDS discovery are not part of the cost per tick)
+        started = [a.cpu_start for a in actors if getattr(a, "cpu_start", None) is not None]
+        cpu_from = min(started) if started else cpu0
+        _write_stats(cfg.stats_dir, names, time.process_time() - cpu_from, time.monotonic() - wall0, ticks)
     except ConfigError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         code = EXIT_BAD_INPUT

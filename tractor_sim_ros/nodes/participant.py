@@ -106,6 +106,8 @@ class Participant(Actor):
         sec, nanosec = codecs.decode_clock(data)
         k = self.tick.index(sec, nanosec)
         if k > self.clock_k:
+            if self.clock_k < 0:
+                self.cpu_start = time.process_time()      # CPU statistics cover the run, not discovery
             self.clock_k = k
             self.sim_clock.set(sec * codecs.NS_PER_S + nanosec)
             self.last_activity = time.monotonic()

@@ -20,8 +20,8 @@ run's results in the custom data), when any node reports an error, and on SIGINT
 from __future__ import annotations
 
 import json
-import os
 import struct
+import time
 
 from .. import __version__
 from ..analysis import bag as bagio
@@ -103,6 +103,8 @@ class Recorder(Actor):
     def _on_clock(self, data: bytes) -> None:
         sec, nanosec = codecs.decode_clock(data)
         k = self.tick.index(sec, nanosec)
+        if self.last_clock < 0:
+            self.cpu_start = time.process_time()          # CPU statistics cover the run, not discovery
         if k > self.last_clock:                # re-announced ticks are stored once
             self.last_clock = k
             self.writer.write(codecs.CLOCK_TOPIC, sec * codecs.NS_PER_S + nanosec, data)
