@@ -39,10 +39,11 @@ def _read_all(path):
     return counts
 
 
-@pytest.mark.parametrize("mode, storage", [("separate", "mcap"), ("composed", "sqlite3")])
+@pytest.mark.parametrize("mode, storage", [("separate", "mcap"), ("separate-own-process", "mcap"),
+                                           ("composed", "sqlite3")])
 def test_recorded_bag_is_complete_and_reports_the_live_numbers(procs, tmp_path, mode, storage):
     bag = tmp_path / "run"
-    extra = ["--composed"] if mode == "composed" else []
+    extra = {"composed": ["--composed"], "separate-own-process": ["--recorder-process"]}.get(mode, [])
     rc, _out, err = procs.launch("--duration", "20", "--quiet", "--json", str(tmp_path / "live.json"),
                                  "--bag", str(bag), "--bag-storage", storage, *extra)
     assert rc == 0, err

@@ -103,6 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
                              "location without PATH: bags/<scenario>-<timestamp>/); an existing path is refused")
     launch.add_argument("--bag-storage", choices=("mcap", "sqlite3"), default="mcap",
                         help="bag storage format (default mcap: what Foxglove and PlotJuggler open)")
+    launch.add_argument("--recorder-process", action="store_true",
+                        help="run the recorder in a process of its own, subscribing to every topic (default: in the "
+                             "conductor's process, recording the bytes the conductor receives - no extra DDS traffic)")
     launch.add_argument("--without", action="append", default=[], metavar="NODE",
                         help="do not start the built-in NODE (repeatable): your own node speaks its topics and "
                              "acknowledges each tick instead")
@@ -242,7 +245,8 @@ def cmd_launch(args) -> int:
         launcher = Launcher(args.scenario, composed=args.composed, without=without, duration_s=args.duration,
                             overrides=overrides, rtf=args.rtf, timeout_s=args.timeout,
                             startup_timeout_s=args.startup_timeout, timeseries=timeseries, network=args.network,
-                            domain_id=args.domain_id, quiet=args.quiet, bag=bag, bag_storage=args.bag_storage)
+                            domain_id=args.domain_id, quiet=args.quiet, bag=bag, bag_storage=args.bag_storage,
+                            recorder_process=args.recorder_process)
         out = launcher.run()
         if bag and os.path.isfile(os.path.join(bag, "metadata.yaml")):
             print(f"tractor-sim: bag: {os.path.abspath(bag)}", file=sys.stderr)

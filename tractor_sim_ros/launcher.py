@@ -159,7 +159,8 @@ class Launcher:
                  duration_s: float | None = None, overrides: dict | None = None, rtf: float = 0.0,
                  timeout_s: float = 5.0, startup_timeout_s: float = 60.0, timeseries: str | None = None,
                  network: bool = False, domain_id: int | None = None, quiet: bool = False,
-                 log=None, python: str | None = None, bag: str | None = None, bag_storage: str = "mcap"):
+                 log=None, python: str | None = None, bag: str | None = None, bag_storage: str = "mcap",
+                 recorder_process: bool = False):
         self.scenario_path = os.path.abspath(scenario_path)
         self.composed = composed
         self.without = tuple(without)
@@ -176,6 +177,7 @@ class Launcher:
         self.python = python or sys.executable
         self.bag = os.path.abspath(bag) if bag else ""
         self.bag_storage = bag_storage
+        self.recorder_process = recorder_process
         self.children: list[Child] = []
         self._signal: list[int] = []
 
@@ -198,6 +200,7 @@ class Launcher:
             "observers": "recorder" if self.bag else "",
             "bag_path": self.bag,
             "bag_storage": self.bag_storage,
+            "recorder_host": "own" if (self.recorder_process and not self.composed) else "conductor",
         }
         os.makedirs(values["stats_dir"], exist_ok=True)
         path = os.path.join(tmp, "tractor_nodes.yaml")
@@ -205,12 +208,16 @@ class Launcher:
         return path
 
     def _commands(self, params: str) -> list[tuple[str, list[str]]]:
-        builtins = [n for n in SUBSYSTEMS if n not in self.without] + (["recorder"] if self.bag else [])
+        builtins = [n for n in SUBSYSTEMS if n not in self.without]
         base = [self.python, "-m", "tractor_sim_ros.nodes.executables"]
         ros = ["--ros-args", "--params-file", params]
+        recorder = ["recorder"] if self.bag else []
         if self.composed:
-            return [("composed", base + ["conductor"] + builtins + ros)]
-        return [(name, base + [name] + ros) for name in ["conductor"] + builtins]
+            return [("composed", base + ["conductor"] + builtins + recorder + ros)]
+        if self.recorder_process:       # the recorder alone, subscribing to every topic
+            return [(name, base + [name] + ros) for name in ["conductor"] + builtins + recorder]
+        # default: the recorder shares the conductor's process and the bytes it takes
+        return [("conductor", base + ["conductor"] + recorder + ros)] + [(name, base + [name] + ros) for name in builtins]
 
     # ------------------------------------------------------------------ process management
     def _on_signal(self, signum, _frame):

@@ -257,4 +257,7 @@ class Conductor(Actor):
         self.finished = True
 
     def report(self, event: str, message: str, **values) -> None:
-        self.status_pub.publish(codecs.status_message(event, self.name, message, **values))
+        msg = codecs.status_message(event, self.name, message, **values)
+        for tap in self.taps:
+            tap.store_status(msg)
+        self.status_pub.publish(msg)

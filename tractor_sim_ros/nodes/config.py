@@ -44,6 +44,9 @@ PARAMETERS: dict[str, tuple[str, object, str]] = {
                                 "tick (the recorder)"),
     "bag_path": ("string", "", "recorder: the bag directory to create (must not exist)"),
     "bag_storage": ("string", "mcap", "recorder: mcap (default) or sqlite3"),
+    "recorder_host": ("string", "own", "where the recorder runs: 'own' (its own process, subscribing to every "
+                                       "topic) or 'conductor' (in the conductor's process, fed with the bytes the "
+                                       "conductor takes: no extra DDS deliveries)"),
 }
 _ROS_OWN = {"use_sim_time", "start_type_description_service"}
 
@@ -64,6 +67,7 @@ class RunConfig:
     observers: tuple[str, ...] = ()
     bag_path: str = ""
     bag_storage: str = "mcap"
+    recorder_host: str = "own"
 
 
 def resolve_scenario(text: str) -> str:
@@ -129,6 +133,8 @@ def read_config(node, source: str = "--params-file") -> RunConfig:
     if any(o not in OBSERVERS for o in observers) or len(set(observers)) != len(observers):
         raise ConfigError(f"expected distinct names among {', '.join(OBSERVERS)}, got {list(observers)}",
                           file=source, key="observers")
+    if v["recorder_host"] not in ("own", "conductor"):
+        raise ConfigError(f"expected own or conductor, got {v['recorder_host']!r}", file=source, key="recorder_host")
     if v["bag_storage"] not in ("mcap", "sqlite3"):
         raise ConfigError(f"unknown storage {v['bag_storage']!r}; valid: mcap, sqlite3", file=source,
                           key="bag_storage")
@@ -139,7 +145,8 @@ def read_config(node, source: str = "--params-file") -> RunConfig:
         raise ConfigError(str(exc), file=source, key="duration_s") from None
     return RunConfig(scenario, participants, steps, v["timeout_s"], v["startup_timeout_s"], v["rtf"],
                      v["results_json"], v["timeseries_csv"], v["mode"], v["stats_dir"],
-                     bool(node.get_parameter("use_sim_time").value), observers, v["bag_path"], v["bag_storage"])
+                     bool(node.get_parameter("use_sim_time").value), observers, v["bag_path"], v["bag_storage"],
+                     v["recorder_host"])
 
 
 def build_run(scenario: Scenario) -> tuple[object, dict[str, Subsystem], dict[str, float]]:

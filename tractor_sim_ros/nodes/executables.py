@@ -104,7 +104,7 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
                 actor = Recorder(node, loop, cfg, bus0, {s: subsystems[s].outputs for s in SUBSYSTEMS}, host)
             else:
                 # observers subscribe to every state, except a recorder tapping a conductor in this process
-                tapped = {"conductor", "recorder"} <= set(names)
+                tapped = {"conductor", "recorder"} <= set(names) or cfg.recorder_host == "conductor"
                 subscribing = [o for o in cfg.observers if not (tapped and o == "recorder")]
                 consumers = len(subscribing) + sum(1 for p in cfg.participants
                                                    if p != name and set(subsystems[p].inputs) & set(outputs_of[name]))

@@ -141,11 +141,33 @@ class Recorder(Actor):
 
     def _on_status(self, data: bytes) -> None:
         from rclpy.serialization import deserialize_message
+        if self.closed:
+            return
         msg = deserialize_message(data, codecs.STATUS_TYPE)
-        event, node, message = codecs.read_status(msg)
+        event, node, _message = codecs.read_status(msg)
+        if self.tapped and node == "conductor":
+            return                     # already stored through store_status (same process)
+        self._status(data, event, node, {kv.key: kv.value for kv in msg.values})
+
+    def store_status(self, msg) -> None:
+        """Tap: a status the conductor in this process publishes (stored with rosbags' CDR,
+        which gives the exact size that the bag format requires)."""
+        if self.closed:
+            return
+        event, node, _message = codecs.read_status(msg)
+        types = bagio.TYPESTORE.types
+        kv_t = types["diagnostic_msgs/msg/KeyValue"]
+        out = types["diagnostic_msgs/msg/DiagnosticStatus"](
+            level=bytes(msg.level)[0] if isinstance(msg.level, bytes) else int(msg.level), name=msg.name,
+            message=msg.message, hardware_id=msg.hardware_id,
+            values=[kv_t(key=kv.key, value=kv.value) for kv in msg.values])
+        data = bytes(bagio.TYPESTORE.serialize_cdr(out, "diagnostic_msgs/msg/DiagnosticStatus"))
+        self._status(data, event, node, {kv.key: kv.value for kv in msg.values})
+
+    def _status(self, data: bytes, event: str, node: str, values: dict) -> None:
         self.writer.write(codecs.STATUS_TOPIC, max(self.last_clock, 0) * self.tick.step_ns, data)
         if event == codecs.STATUS_DONE and node == "conductor":
-            results = {kv.key: kv.value for kv in msg.values}.get("results")
+            results = values.get("results")
             if results:
                 info = json.loads(self.writer.metadata[bagio.META_RUN])
                 info.update(json.loads(results))
