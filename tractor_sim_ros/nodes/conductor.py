@@ -136,7 +136,7 @@ class Conductor(Actor):
                 self.states[i] = (names, values)
                 self.n_states += 1
                 for tap in self.taps:
-                    tap.store_state(self.participants[i], data)
+                    tap.store_state(self.participants[i], self.k + 1, data)
                 if self.n_states == len(self.states) and self._observers_done():
                     self._complete()
         return on_state

@@ -58,7 +58,7 @@ class Recorder(Actor):
             self.clock_sub, self.state_subs = None, []
             if self.tapped:
                 # Same process as the conductor: take the bytes it receives (see Conductor.attach_tap).
-                self._store = {sub: self._state_handler(i, codecs.state_topic(sub)) for i, sub in enumerate(self.subsystems)}
+                self._slot = {sub: (i, codecs.state_topic(sub)) for i, sub in enumerate(self.subsystems)}
                 conductor.attach_tap(self, self.name)
             else:
                 self.clock_sub = node.create_subscription(codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, lambda m: None, qos,
@@ -83,7 +83,6 @@ class Recorder(Actor):
             self.last_clock = -1
             self.acked = 0                                    # newest tick acknowledged
             self.ready = self.tapped
-            self.counts = {codecs.CLOCK_TOPIC: 0, **{codecs.state_topic(s): 1 for s in self.subsystems}}
         except BaseException:
             self.writer.close()            # never leave a bag without metadata behind
             raise
@@ -108,7 +107,6 @@ class Recorder(Actor):
         if k > self.last_clock:                # re-announced ticks are stored once
             self.last_clock = k
             self.writer.write(codecs.CLOCK_TOPIC, sec * codecs.NS_PER_S + nanosec, data)
-            self.counts[codecs.CLOCK_TOPIC] += 1
         self._maybe_ack()
 
     def _state_handler(self, i: int, topic: str):
@@ -120,13 +118,15 @@ class Recorder(Actor):
             if k > self.last_state[i]:         # re-sent states are stored once
                 self.last_state[i] = k
                 self.writer.write(topic, sec * codecs.NS_PER_S + nanosec, data)
-                self.counts[topic] += 1
                 self._maybe_ack()
         return on_state
 
-    def store_state(self, subsystem: str, data: bytes) -> None:
-        """Tap: a state the conductor in this process has just taken."""
-        self._store[subsystem](data)
+    def store_state(self, subsystem: str, k: int, data: bytes) -> None:
+        """Tap: the state stamped tick k that the conductor in this process has just taken
+        (the conductor accepts each tick once, so no de-duplication is needed here)."""
+        i, topic = self._slot[subsystem]
+        self.last_state[i] = k
+        self.writer.write(topic, k * self.tick.step_ns, data)
 
     def store_clock(self, data: bytes) -> None:
         """Tap: a tick the conductor in this process has just published."""
