@@ -21,13 +21,14 @@ from rosbags.rosbag2 import Reader, Writer
 from rosbags.rosbag2.enums import StoragePlugin
 from rosbags.typesys import Stores, get_typestore
 
+from ..core.assembly import SUBSYSTEMS
 from ..core.errors import ConfigError
 from ..core.results import RECORDED_SIGNALS
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 STATE_TYPE = "sensor_msgs/msg/JointState"
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
-SUBSYSTEM_TOPICS = tuple(f"/tractor/{s}/state" for s in ("engine", "tcu", "cvt", "body", "tyre_soil", "load"))
+SUBSYSTEM_TOPICS = tuple(f"/tractor/{s}/state" for s in SUBSYSTEMS)
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 NS_PER_S = 1_000_000_000
 

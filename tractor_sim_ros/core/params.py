@@ -258,15 +258,18 @@ def _leaf_keys(schema: dict, prefix: str = "") -> list[str]:
 ALL_KEYS: tuple[str, ...] = tuple(_leaf_keys(SCHEMA))
 
 
+def _unknown_key(key: str, problem: str, file: str) -> ConfigError:
+    """The error for a key the schema does not know, with the closest known key as a hint."""
+    hint = difflib.get_close_matches(key, ALL_KEYS, n=1)
+    return ConfigError(f"{problem}{f' (did you mean {hint[0]}?)' if hint else ''}", file=file, key=key)
+
+
 def _validate(raw: Any, schema: dict, file: str, base_dir: str, prefix: str = "") -> dict:
     if not isinstance(raw, dict):
         raise ConfigError(f"expected a mapping, got {raw!r}", file=file, key=prefix.rstrip(".") or None)
     unknown = [k for k in raw if k not in schema]
     if unknown:
-        key = f"{prefix}{unknown[0]}"
-        hint = difflib.get_close_matches(key, ALL_KEYS, n=1)
-        more = f" (did you mean {hint[0]}?)" if hint else ""
-        raise ConfigError(f"unknown parameter key{more}", file=file, key=key)
+        raise _unknown_key(f"{prefix}{unknown[0]}", "unknown parameter key", file)
     out: dict[str, Any] = {}
     for k, spec in schema.items():
         dotted = f"{prefix}{k}"
@@ -318,9 +321,7 @@ def apply_overrides(raw: dict, overrides: dict[str, Any], source: str) -> dict:
     tree = copy.deepcopy(raw)
     for dotted, value in overrides.items():
         if dotted not in ALL_KEYS:
-            hint = difflib.get_close_matches(dotted, ALL_KEYS, n=1)
-            more = f" (did you mean {hint[0]}?)" if hint else ""
-            raise ConfigError(f"no such parameter key{more}", file=source, key=dotted)
+            raise _unknown_key(dotted, "no such parameter key", source)
         node = tree
         *parents, leaf = dotted.split(".")
         for part in parents:

@@ -17,6 +17,8 @@ import math
 
 import numpy as np
 
+from ..models.engine import fuel_l_per_h
+
 #: Bus signals recorded at every macro step, in CSV column order (after ``t_s``).
 RECORDED_SIGNALS: tuple[str, ...] = (
     "engine_speed_rad_s", "engine_torque_nm", "injection_fraction", "fuel_rate_kg_s",
@@ -52,7 +54,7 @@ class TimeSeries:
         out = {"t_s": self.t[:n].copy()}
         for j, name in enumerate(self.signals):
             out[name] = self.data[:n, j].copy()
-        out["fuel_l_per_h"] = out["fuel_rate_kg_s"] / fuel_density_kg_per_m3 * 1e3 * 3600.0
+        out["fuel_l_per_h"] = fuel_l_per_h(out["fuel_rate_kg_s"], fuel_density_kg_per_m3)
         out["range"] = out["range_index"]
         return out
 
@@ -70,7 +72,7 @@ def cycle_results(series: dict[str, np.ndarray], fuel_density_kg_per_m3: float) 
     e_out = trapezoid_integral(series["p_out_w"], t)
     fuel_kg = trapezoid_integral(series["fuel_rate_kg_s"], t)
     return {
-        "fuel_l_per_h": fuel_kg / duration / fuel_density_kg_per_m3 * 1e3 * 3600.0,
+        "fuel_l_per_h": fuel_l_per_h(fuel_kg / duration, fuel_density_kg_per_m3),
         "driveline_efficiency": e_out / e_in if e_in > 0.0 else math.nan,
         "distance_m": float(series["position_m"][-1] - series["position_m"][0]),
         "slip_front_mean": trapezoid_integral(series["slip_front"], t) / duration,

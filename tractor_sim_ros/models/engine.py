@@ -12,6 +12,11 @@ import numpy as np
 from scipy.interpolate import RectBivariateSpline
 
 
+def fuel_l_per_h(fuel_rate_kg_s, density_kg_per_m3: float):
+    """Fuel volume flow [L/h] from mass flow [kg/s] (scalars or arrays): ``q / rho * 1e3 * 3600``."""
+    return fuel_rate_kg_s / density_kg_per_m3 * 1e3 * 3600.0
+
+
 @dataclass(frozen=True)
 class FuelMap:
     """Fuel mass flow on a grid of engine speed x load fraction.
@@ -136,4 +141,4 @@ class DieselEngine:
 
     def fuel_volume_rate_l_per_h(self, fuel_rate_kg_s: float) -> float:
         """Convert kg/s to L/h (only at the boundary: reports, tables)."""
-        return fuel_rate_kg_s / self.fuel_density_kg_per_m3 * 1e3 * 3600.0
+        return fuel_l_per_h(fuel_rate_kg_s, self.fuel_density_kg_per_m3)

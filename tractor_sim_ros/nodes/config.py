@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import yaml
 
+from ..core.assembly import SUBSYSTEMS       # one list of subsystem names for every layer
 from ..core.errors import ConfigError
 from ..core.initial import steady_start
 from ..core.runner import step_count
@@ -20,7 +21,6 @@ from ..core.scenario import Scenario, load_scenario
 from ..core.subsystems import Subsystem, build_subsystems
 
 PACKAGE = "tractor_sim_ros"
-SUBSYSTEMS = ("engine", "tcu", "cvt", "body", "tyre_soil", "load")
 OBSERVERS = ("recorder",)        # nodes that acknowledge every tick without a state topic of their own
 NODES = SUBSYSTEMS + ("conductor",) + OBSERVERS
 
