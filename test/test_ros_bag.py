@@ -13,19 +13,12 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from test_ros_lockstep import PY, SCENARIO, Procs, _wait_for_run  # noqa: E402
+from test_ros_lockstep import PY, SCENARIO, _wait_for_run, procs  # noqa: E402,F401  (procs: the shared fixture)
 from tractor_sim_ros.analysis.bag import META_PARAMETER_FILE, META_RUN, META_SCENARIO_FILE, TYPESTORE  # noqa: E402
 
 STATE_TOPICS = [f"/tractor/{s}/state" for s in ("engine", "tcu", "cvt", "body", "tyre_soil", "load")]
 RESULT_KEYS = ("fuel_l_per_h", "driveline_efficiency", "distance_m", "slip_front_mean", "slip_rear_mean",
                "duration_s", "wall_s", "real_time_factor")
-
-
-@pytest.fixture
-def procs():
-    p = Procs()
-    yield p
-    p.close()
 
 
 def _read_all(path):

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..models.tyre import AxleContact
 from .assembly import TractorModels
-from .initial import InitialState, steady_start
+from .initial import steady_start
 from .results import TimeSeries, cycle_results
 from .scenario import Scenario
 from .subsystems import build_subsystems, check_envelope, check_not_dragged_back
@@ -79,11 +79,10 @@ class ReferenceModel:
     command holds until the next sample. The drawbar pull is evaluated at the exact time.
     """
 
-    def __init__(self, models: TractorModels, init: InitialState):
+    def __init__(self, models: TractorModels):
         self.m = models
         self.dl = models.driveline
         self.fz_front, self.fz_rear = models.body.normal_loads()
-        self.w_request = models.params["cycle"]["engine_speed_request_rad_s"]
 
     def contacts(self, rng: int, u: float, w_e: float, v: float) -> tuple[AxleContact, AxleContact, float, float]:
         rf, rr = self.dl.axle_speed_ratios(rng, u)
@@ -135,7 +134,7 @@ def run_reference(scenario: Scenario, progress: ProgressCallback | None = None) 
     """Tightly coupled reference: classic RK4 at ``scenario.reference_step_s`` on y = [w_e, z, v, x]."""
     models = scenario.build()
     init = steady_start(models)
-    ref = ReferenceModel(models, init)
+    ref = ReferenceModel(models)
     ctrl = models.new_controller()
     cmd = ctrl.initialise(init.engine_speed_rad_s)
     h = scenario.step_s
