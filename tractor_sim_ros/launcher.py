@@ -295,7 +295,9 @@ class Launcher:
                      + (f"; left out (external): {', '.join(self.without)}" if self.without else ""))
         conductor = self.children[0]
         failed_at: float | None = None
-        wait_for_conductor = (self.timeout_s if self.timeout_s > 0 else 0.0) + 3.0
+        # the conductor names a silent node after its timeout, then shuts down (status delivery up to
+        # 1 s, DDS teardown): give it that long before concluding it is stuck too
+        wait_for_conductor = (self.timeout_s if self.timeout_s > 0 else 0.0) + 5.0
         next_snapshot = time.monotonic() + 0.3
         while True:
             if self._signal:
