@@ -239,6 +239,9 @@ multibody:                       # body.multibody_3d (MODEL.md §3.2): what the 
     rear_damping_knee_m_per_s: 0.1           # [assumed] digressive above this relative velocity
     rear_damping_digressive_ratio: 0.4       # [assumed] slope above the knee, as a share of the low-speed damping
     anti_roll_stiffness_nm_per_rad: 20000    # [assumed] cab anti-roll bar
+  drawbar:                       # a towed mass (a trailer of load.duty_cycle) on the hitch: a spring-damper along x standing in for the 1-D body's rigid coupling
+    frequency_hz: 8.0            # [design] the towed mass against a fixed hitch, whatever its mass (k = m (2 pi f)^2): well above the ride modes, resolved by the 2.5 ms sub-step (w h = 0.13)
+    damping_ratio: 0.7           # [design] its damping (c = 2 zeta m w): the drawbar does not ring
   steer_angle_schedule:          # [design] steering actuator input, linear between points, held after; empty = straight
     time_s: []
     angle_deg: []

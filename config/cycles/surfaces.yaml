@@ -1,14 +1,31 @@
 # The surfaces a cycle file names (`surface:`): parameter overrides for the tyre-soil contact and
-# the trailer on it. `field` is the parameter file as it stands (firm untilled soil).
+# the trailer on it, for both bodies: the 1-D tyre reads `tyres.simplified_pacejka`, the 3-D body
+# and its per-wheel Brixius law `field`, `soil` and `tyres.brixius` (a run ignores the keys of
+# the components it does not have). `field` is the parameter file as it stands (firm untilled
+# soil). A hard surface for the 3-D tyre is Brixius on a very strong "soil": the mobility number
+# is then so large that the traction is the law's gross maximum and the rolling resistance its
+# offset. ISO 8608 class: A (very good) on the test track, B (good) on the road; a class C road
+# is `--set field.road_class=C`.
 field: {}
 track:                                  # DLG's measuring track: the field cycles' loads come from a brake truck
   tyres.simplified_pacejka.q_sy1: 0.02  # [assumed] as on the road below: a firm, paved test track
   tyres.simplified_pacejka.bcd: 10.0    # [assumed]
   tyres.simplified_pacejka.mu_s: 0.9    # [assumed]
   tyres.simplified_pacejka.mu_f: 0.8    # [assumed]
+  soil.cone_index_kpa: 20000            # [assumed] a paved surface: Brixius mobility ~500 (1/B_n ~ 0.002)
+  tyres.brixius.resistance_offset: 0.017  # [assumed] f_r ~ 0.02 as the 1-D tyre's q_sy1 above
+  tyres.brixius.slip_rate: 11.4         # [assumed] initial slip stiffness 0.88 x 11.4 = 10 per unit slip, as bcd above
+  field.profile: iso8608                # [assumed] a paved test track: ISO 8608 class A
+  field.road_class: A
 road:                                   # dry asphalt
   tyres.simplified_pacejka.q_sy1: 0.02  # [assumed] rolling resistance of large radial tractor tyres on asphalt (0.015-0.03)
   tyres.simplified_pacejka.bcd: 10.0    # [assumed] stiffer in slip on a hard surface than on soil (5.0)
   tyres.simplified_pacejka.mu_s: 0.9    # [assumed] peak friction, dry asphalt
   tyres.simplified_pacejka.mu_f: 0.8    # [assumed] sliding friction, dry asphalt
+  soil.cone_index_kpa: 20000            # [assumed] as on the track
+  tyres.brixius.resistance_offset: 0.017  # [assumed] as on the track
+  tyres.brixius.slip_rate: 11.4         # [assumed] as on the track
+  field.profile: iso8608                # [assumed] a road in good condition: ISO 8608 class B
+  field.road_class: B
+  field.length_m: 5000                  # [design] the transport cycles cover up to ~3.3 km
   trailer.rolling_resistance: 0.012     # [assumed] trailer tyres on asphalt

@@ -216,6 +216,8 @@ def cycle_row(series: dict[str, np.ndarray], results: dict, kind: str, train_mas
         row["fuel_l_per_100km"] = fuel_kg / density_kg_per_m3 * 1e3 / (distance / 1e5)
         row["train_mass_t"] = train_mass_kg / 1e3
         row["fuel_g_per_t_km"] = fuel_kg * 1e3 / (train_mass_kg / 1e3 * distance / 1e3)
+    if results.get("cabin_accel_wk_rms_m_s2") is not None:       # a 3-D body: the ride
+        row["cabin_wk_rms_m_s2"] = results["cabin_accel_wk_rms_m_s2"]
     row["histogram"] = operating_points(series)
     return row
 

@@ -23,6 +23,11 @@ Bodies and joints (x forward, y left, z up; the origin on the ground under the r
   anti-roll stiffness, and the geometric stiffness of standing on mounts below the CG;
 * four wheel bodies (spindle + wheel mass). Their spin is the driveline's degree of freedom (the
   cvt node: a rigid 4WD driveline with the wheel inertias lumped), so they carry no spin joint.
+* ``towed`` (only with ``towed=True``: a load on the travel, e.g. a trailer) — the towed mass
+  on a slide along the world x, gravity compensated (its own wheels carry it), pulled by a
+  drawbar spring-damper along x from the hitch and resisted by the towing load's force
+  (:meth:`MultibodyTractor.set_towed_mass`). It adds its mass to the travel only, not to the
+  heave, pitch, roll or yaw; a straight run (no steer schedule with a towed mass).
 
 Tyre vertical force: a spring-damper on the deflection ``delta = d/2 - (z_centre - z_ground)``
 of each wheel, ``Fz = max(0, k delta + c d(delta)/dt)``, evaluated in every sub-step (the stiff
@@ -31,6 +36,13 @@ node's, as their first-order expansion around its operating point (cosim.couplin
 evaluated in every sub-step, at the contact point under the wheel centre. The drawbar pull F
 acts at the rear ballast's centre of gravity: ``F cos(beta)`` backward along the chassis
 heading, ``F sin(beta)`` downward. A slope tilts gravity (``g (-sin theta, 0, -cos theta)``).
+
+Energy: besides MuJoCo's kinetic energy (the tractor's; a towed mass's is the load's), the
+model integrates over its sub-steps what its dampers dissipate (tyres, front axle, kingpins,
+cabin mounts: ``ride_loss_j``; the drawbar: ``drawbar_loss_j``) and the work the ground's
+profile does on the tyres (``ground_work_j``: the tyre force is vertical, so a rough ground feeds
+the vertical dynamics from outside the vehicle, and the dampers dissipate it), the audit's
+terms of the 3-D body.
 
 Integration: MuJoCo's implicit-in-velocity Euler (``implicitfast``) at ``substep_s``, split
 into ``mj_step1``/``mj_step2`` so the tyre and mount forces of each sub-step are computed at
@@ -51,6 +63,9 @@ WHEELS = ("fl", "fr", "rl", "rr")
 KNUCKLE_SHARE = 0.05
 KNUCKLE_INERTIA_KGM2 = (0.5, 0.5, 0.5)
 AXLE_OF = {"fl": "front", "fr": "front", "rl": "rear", "rr": "rear"}
+#: The towed body's least mass [kg]: with no trailer (mass 0) its joints keep a mass matrix
+#: MuJoCo can factor; its drawbar spring scales with it (set_towed_mass), so it stays inert.
+MIN_TOWED_MASS_KG = 1.0
 
 
 @dataclass(frozen=True)
@@ -218,10 +233,12 @@ def _vec(xs) -> str:
     return " ".join(_f(x) for x in xs)
 
 
-def build_mjcf(layout: TractorLayout, p: dict, substep_s: float, fixed_chassis: bool = False) -> str:
+def build_mjcf(layout: TractorLayout, p: dict, substep_s: float, fixed_chassis: bool = False,
+               towed: bool = False) -> str:
     """The MJCF text of the tractor (module doc), every number from ``layout`` and ``p``.
 
-    ``fixed_chassis`` welds the driveline body to the world (tests of the cabin suspension)."""
+    ``fixed_chassis`` welds the driveline body to the world (tests of the cabin suspension);
+    ``towed`` adds the towed mass at the hitch (:meth:`MultibodyTractor.set_towed_mass`)."""
     mb = p["multibody"]
     g, th = layout.g, layout.slope_rad
     L = layout.wheelbase
@@ -260,6 +277,17 @@ def build_mjcf(layout: TractorLayout, p: dict, substep_s: float, fixed_chassis: 
                      f'<inertial pos="0 0 0" mass="{_f(KNUCKLE_SHARE * fa.mass_kg)}" diaginertia="{_vec(KNUCKLE_INERTIA_KGM2)}"/>'
                      + wheel(q, (q.pos_m[0], q.pos_m[1], q.pos_m[2])) + '</body>')
     free = "" if fixed_chassis else '<freejoint name="chassis"/>'
+    # the towed mass (a trailer): a body on a slide along the world x, starting at the hitch,
+    # gravity compensated (its wheels carry its weight; its rolling resistance and grade are the
+    # towing load's force); the drawbar between it and the hitch is a spring-damper along x
+    # (MultibodyTractor._apply_forces): it adds its mass to the tractor's travel only, not to
+    # its heave, pitch, roll or yaw (a drawbar trailer: no vertical hitch load)
+    towed_sensor = ('<framepos objtype="site" objname="hitch"/><framelinvel objtype="site" objname="hitch"/>'
+                    if towed else "")
+    towed_body = "" if not towed else (
+        f'<body name="towed" pos="{_vec(layout.rear_ballast.pos_m)}" gravcomp="1">'
+        '<joint name="towed_x" type="slide" axis="1 0 0"/>'
+        f'<inertial pos="0 0 0" mass="{_f(MIN_TOWED_MASS_KG)}" diaginertia="1e-6 1e-6 1e-6"/></body>')
     rel_d = (0.0, 0.0, 0.0)
     xml = f"""<mujoco model="tractor">
   <compiler angle="radian" inertiafromgeom="false"/>
@@ -303,7 +331,7 @@ def build_mjcf(layout: TractorLayout, p: dict, substep_s: float, fixed_chassis: 
         <site name="cabin_cg"/>
         <geom type="box" size="0.8 0.75 0.8" mass="0" contype="0" conaffinity="0" rgba="0.7 0.1 0.1 0.6"/>
       </body>
-    </body>
+    </body>{towed_body}
   </worldbody>
   <equality><joint joint1="kingpin_fr" joint2="kingpin_fl" polycoef="0 1 0 0 0"/></equality>
   <actuator><position name="steering" joint="kingpin_fl" kp="{_f(steer["actuator_stiffness_nm_per_rad"])}"/></actuator>
@@ -316,7 +344,7 @@ def build_mjcf(layout: TractorLayout, p: dict, substep_s: float, fixed_chassis: 
     <framequat objtype="site" objname="chassis"/>
     <framelinvel objtype="site" objname="chassis"/>
     <frameangvel objtype="site" objname="chassis"/>
-    <accelerometer site="cabin_cg"/>
+    <accelerometer site="cabin_cg"/>{towed_sensor}
   </sensor>
 </mujoco>
 """
@@ -359,7 +387,7 @@ class MultibodyTractor:
     with :meth:`observe`. ``field`` gives the ground height under each wheel (models.field).
     """
 
-    def __init__(self, p: dict, field, fixed_chassis: bool = False):
+    def __init__(self, p: dict, field, fixed_chassis: bool = False, towed: bool = False):
         import os
         # MuJoCo picks its GL backend at import: EGL (Mesa's works without a screen) unless the
         # user chose one, so that `tractor-sim animate` can render in the same process
@@ -370,7 +398,7 @@ class MultibodyTractor:
         self.p = p
         self.layout = lay = TractorLayout(p)
         self.substep_s = mb["substep_s"]
-        self.xml = build_mjcf(lay, p, self.substep_s, fixed_chassis)
+        self.xml = build_mjcf(lay, p, self.substep_s, fixed_chassis, towed)
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self.field = field
@@ -379,6 +407,8 @@ class MultibodyTractor:
         body = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)   # noqa: E731
         self.wheel_ids = np.array([body("wheel_" + w) for w in WHEELS])
         self.hitch_body = body("rear_ballast")
+        self._tractor_root = body("driveline")
+        self._potential0 = 0.0
         self.front_axle_body = body("front_axle")
         jnt = lambda n: m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]   # noqa: E731
         self.cabin_dofs = np.array([jnt(n) for n in ("cabin_x", "cabin_y", "cabin_z", "cabin_roll", "cabin_pitch")])
@@ -407,7 +437,92 @@ class MultibodyTractor:
         self.deflection = [0.0] * 4
         self.distance_m = 0.0
         self._sensor_slices()
+        # the towed mass on its drawbar (build_mjcf), and the force that resists it [N]
+        self.towed = towed
+        self.towed_n = 0.0
+        self.towed_mass_kg = 0.0
+        if towed:
+            self.towed_body = body("towed")
+            self._towed_dof, self._towed_q = jnt("towed_x"), jq("towed_x")
+            self._towed_x0 = float(lay.rear_ballast.pos_m[0])
+            drawbar = mb["drawbar"]
+            self.drawbar_omega_rad_s = 2.0 * math.pi * drawbar["frequency_hz"]
+            self.drawbar_damping_ratio = drawbar["damping_ratio"]
+            self.towed_mass_kg = None
+            self.set_towed_mass(0.0)
+        self.drawbar_n = 0.0            # the drawbar's pull on the towed body [N]
+        self._drawbar_loss_w = 0.0
+        self.drawbar_loss_j = 0.0       # what its damper has dissipated [J]
+        self.ride_loss_j = 0.0          # what the tyre, suspension and cabin dampers have dissipated [J]
+        # the work the ground's profile does on the tyres [J]: their vertical force is vertical
+        # (no horizontal part on a slope of the profile), so a rough ground feeds the vertical
+        # dynamics from outside the vehicle, not from its travel
+        self.ground_work_j = 0.0
+        self._tyre_damping_w = self._cabin_damping_w = self._ground_w = 0.0
+        self._settling = False
         mujoco.mj_forward(m, self.data)
+
+    def set_towed_mass(self, mass_kg: float) -> None:
+        """The towed mass m_t [kg] (>= 0; a trailer): the towed body's mass (at least
+        MIN_TOWED_MASS_KG), and the drawbar's stiffness ``k = m w^2`` and damping
+        ``c = 2 zeta m w`` (``w = 2 pi multibody.drawbar.frequency_hz``, ``zeta`` its
+        damping_ratio), so it follows the hitch at that frequency whatever its mass. The drawbar
+        stands in for the rigid coupling of the 1-D body; the sub-step resolves it (the
+        explicit force is stable for ``w h`` well below 2: 0.13 at 8 Hz and 2.5 ms)."""
+        if not self.towed:
+            raise ValueError("this multibody has no towed body (build it with towed=True)")
+        if mass_kg == self.towed_mass_kg:
+            return
+        m = self.model
+        mass = max(float(mass_kg), MIN_TOWED_MASS_KG)
+        w = self.drawbar_omega_rad_s
+        m.body_mass[self.towed_body] = mass
+        self.drawbar_k = mass * w * w
+        self.drawbar_c = 2.0 * self.drawbar_damping_ratio * mass * w
+        self.mj.mj_setConst(m, self.data)         # the mass matrix's constants (dof_M0) with the new mass
+        self.towed_mass_kg = float(mass_kg)
+
+    def potential_energy(self) -> float:
+        """The tractor's potential energy above its start [J]: its height along the ground's
+        normal, ``M g cos(theta) (z_cg - z_cg0)`` (M: every part but a towed body; the slope's
+        share along x is the grade term's), and what its springs hold (MuJoCo's joint springs:
+        the front axle; the tyres ``k delta^2 / 2``; the cabin mounts ``q^T K q / 2 - p^T q``).
+        A rough ground lifts, lowers and squeezes it."""
+        return self._potential() - self._potential0
+
+    def _potential(self) -> float:
+        m, d = self.model, self.data
+        root = self._tractor_root
+        gravity = m.opt.gravity
+        # MuJoCo's potential is gravity (every body) + joint springs: keep the springs
+        com = d.subtree_com[0]
+        springs = float(d.energy[0]) + float(m.body_subtreemass[0]) * float(
+            gravity[0] * com[0] + gravity[1] * com[1] + gravity[2] * com[2])
+        height = float(m.body_subtreemass[root]) * self.layout.g * math.cos(self.layout.slope_rad) * float(
+            d.subtree_com[root, 2])
+        tyres = 0.0
+        for k, delta in zip(self.k_list, self.deflection):
+            if delta > 0.0:
+                tyres += 0.5 * k * delta * delta
+        q = d.qpos[self._cabin_q0:self._cabin_q0 + 5]
+        cabin = float(0.5 * q @ self._gen_k @ q - self.cabin_preload @ q)
+        return springs + height + tyres + cabin
+
+    def towed_kinetic_energy(self) -> float:
+        """½ m_t v_t² of the towed body [J] (0 without one)."""
+        if not self.towed:
+            return 0.0
+        v = float(self.data.qvel[self._towed_dof])
+        return 0.5 * float(self.model.body_mass[self.towed_body]) * v * v
+
+    def _drawbar(self, s: list) -> tuple[float, float]:
+        """(the drawbar's pull on the towed body [N], its damper's power [W]) at the sensors
+        ``s``: ``F = k (x_hitch - x_t) + c (v_hitch - v_t)`` along x (the towed body starts at
+        the hitch: no deflection at rest without a force), ``P = c (v_hitch - v_t)^2``."""
+        d = self.data
+        dx = s[self.s_hitch_pos.start] - self._towed_x0 - float(d.qpos[self._towed_q])
+        dv = s[self.s_hitch_vel.start] - float(d.qvel[self._towed_dof])
+        return self.drawbar_k * dx + self.drawbar_c * dv, self.drawbar_c * dv * dv
 
     # ------------------------------------------------------------------ cabin mounts
     def _cabin_setup(self, c: dict, lay: TractorLayout) -> None:
@@ -471,11 +586,17 @@ class MultibodyTractor:
         # linear mounts as generalised stiffness/damping J^T K J, J^T C J (precomputed), the
         # rear dampers' nonlinear force through their two rows of J (pure Python: 5 x 5)
         gk, gc, pre = self._gen_k_list, self._gen_c_list, self._gen_preload_list
-        gen = [pre[i] - sum(gk[i][j] * q[j] + gc[i][j] * qd[j] for j in range(5)) for i in range(5)]
+        damping = [sum(gc[i][j] * qd[j] for j in range(5)) for i in range(5)]
+        gen = [pre[i] - sum(gk[i][j] * q[j] for j in range(5)) - damping[i] for i in range(5)]
+        # the dampers' power [W]: qd^T C qd of the linear ones, -F v of the rear ones
+        damped = sum(damping[i] * qd[i] for i in range(5))
         for row in self._rear_J_list:
-            f = self.rear_damper_force(sum(row[j] * q[j] for j in range(5)), sum(row[j] * qd[j] for j in range(5)))
+            v = sum(row[j] * qd[j] for j in range(5))
+            f = self.rear_damper_force(sum(row[j] * q[j] for j in range(5)), v)
+            damped -= f * v
             for j in range(5):
                 gen[j] += row[j] * f
+        self._cabin_damping_w = damped
         return gen
 
     # ------------------------------------------------------------------ sensors
@@ -491,6 +612,9 @@ class MultibodyTractor:
         self.s_cvel = slice(adr[18], adr[18] + 3)
         self.s_cang = slice(adr[19], adr[19] + 3)
         self.s_acc = slice(adr[20], adr[20] + 3)
+        if m.nsensor > 21:                       # the hitch's, with a towed body
+            self.s_hitch_pos = slice(adr[21], adr[21] + 3)
+            self.s_hitch_vel = slice(adr[22], adr[22] + 3)
 
     def wheel_kinematics(self):
         """(centre positions (4, 3), centre velocities (4, 3), heading unit vectors in the ground
@@ -519,6 +643,8 @@ class MultibodyTractor:
         radius, k_tyre, c_tyre = self.radius_list, self.k_list, self.c_list
         fz_all, defl_all, vx_all, vy_all = [0.0] * 4, [0.0] * 4, [0.0] * 4, [0.0] * 4
         hx_all, hy_all, h_all = [0.0] * 4, [0.0] * 4, [0.0] * 4
+        damped = 0.0                    # the tyre dampers' power c w^2 [W]
+        lifted = 0.0                    # the ground's power on the tyres Fz dh/dt [W]
         for i in range(4):
             j = 3 * i
             px, py, pz = s[p0 + j], s[p0 + j + 1], s[p0 + j + 2]
@@ -530,10 +656,17 @@ class MultibodyTractor:
             deflection = radius[i] - height
             fz = 0.0
             if deflection > 0.0:
-                fz = k_tyre[i] * deflection - c_tyre[i] * (uz - slope_at(px, py) * ux)
-                fz = fz if fz > 0.0 else 0.0
+                rise = slope_at(px, py) * ux                 # the ground's rise under the wheel dh/dt
+                rate = uz - rise                             # -d(deflection)/dt
+                fz = k_tyre[i] * deflection - c_tyre[i] * rate
+                if fz > 0.0:
+                    damped += c_tyre[i] * rate * rate
+                    lifted += fz * rise
+                else:
+                    fz = 0.0
             fz_all[i], defl_all[i], h_all[i], hx_all[i], hy_all[i] = fz, deflection, height, hx, hy
             vx_all[i], vy_all[i] = ux * hx + uy * hy, -ux * hy + uy * hx
+        self._tyre_damping_w, self._ground_w = damped, lifted
         return fz_all, defl_all, vx_all, vy_all, hx_all, hy_all, h_all
 
     def wheel_state(self) -> tuple[list, list, list, list]:
@@ -572,6 +705,14 @@ class MultibodyTractor:
         self._heading = hd
         fa, fb = self.pull_n * self._cos_beta, self.pull_n * self._sin_beta
         xf[self.hitch_body, :3] = (-fa * hd[0], -fa * hd[1], -fb)
+        if self.towed:
+            if self._settling:          # settling: the towed force straight at the hitch
+                xf[self.hitch_body, 0] -= self.towed_n
+            else:                       # the drawbar between the hitch and the towed body
+                pull, loss = self._drawbar(s)
+                self.drawbar_n, self._drawbar_loss_w = pull, loss
+                xf[self.hitch_body, 0] -= pull
+                xf[self.towed_body, 0] = pull - self.towed_n
         qf = d.qfrc_applied
         qf[:] = 0.0
         qf[self._cabin_v0:self._cabin_v0 + 5] = self._cabin_forces()
@@ -590,10 +731,20 @@ class MultibodyTractor:
             self._apply_forces()
             if extra_damping:
                 d.qfrc_applied[2:] -= extra_damping * self._mass_scale[2:] * d.qvel[2:]
+            if not self._settling:
+                # what the sub-step's dampers dissipate, at its start: tyres, cabin mounts, joints
+                # (front axle, kingpins: MuJoCo's qfrc_damper of the velocity stage), the drawbar
+                self.ride_loss_j += (self._tyre_damping_w + self._cabin_damping_w
+                                     - float(np.dot(d.qfrc_damper, d.qvel))) * self.substep_s
+                self.ground_work_j += self._ground_w * self.substep_s
+                if self.towed:
+                    self.drawbar_loss_j += self._drawbar_loss_w * self.substep_s
             mj.mj_step2(m, d)
             if hold_forward_speed is not None:
                 d.qvel[0] = hold_forward_speed
                 d.qvel[1] = 0.0
+                if self.towed:
+                    d.qvel[self._towed_dof] = hold_forward_speed
             mj.mj_step1(m, d)
             self.distance_m += self.forward_speed() * self.substep_s
         self.level(n * self.substep_s)
@@ -618,10 +769,11 @@ class MultibodyTractor:
         hx, hy = self._heading
         return float(v[0]) * hx + float(v[1]) * hy
 
-    def settle(self, forward_speed: float, pull_n: float, duration_s: float = 3.0) -> None:
-        """Static equilibrium at a forward speed under a pull: the tyre forces carry the pull's
-        horizontal part in proportion to the load, the vertical dynamics are damped out, then
-        the chassis is put back at x = 0 (deterministic: the same inputs, the same state)."""
+    def settle(self, forward_speed: float, pull_n: float, duration_s: float = 3.0, towed_n: float = 0.0) -> None:
+        """Static equilibrium at a forward speed under a pull (and a towed mass resisted by
+        ``towed_n`` [N]): the tyre forces carry the pull's horizontal part and the towed force in
+        proportion to the load, the vertical dynamics are damped out, then the chassis is put
+        back at x = 0 (deterministic: the same inputs, the same state)."""
         d = self.data
         self.mj.mj_resetData(self.model, d)
         self.model.qpos_spring[self._axle_q[0]] = self._spring0      # levelling starts from the preload
@@ -630,7 +782,9 @@ class MultibodyTractor:
         self._mass_scale = np.array(self.model.dof_M0 if hasattr(self.model, "dof_M0") else np.ones(self.model.nv))
         self._mass_scale = np.maximum(self._mass_scale, 1.0)
         self.pull_n = pull_n
-        fa = pull_n * math.cos(self.layout.pull_angle_rad)
+        self.towed_n = towed_n
+        self._settling = True
+        fa = pull_n * math.cos(self.layout.pull_angle_rad) + towed_n
         # passes of duration_s / 3: share the pull by the load, settle with extra damping, until
         # nothing moves any more (at most 4 duration_s; deterministic either way)
         for k in range(12):
@@ -646,8 +800,17 @@ class MultibodyTractor:
             d.qpos[0] = 0.0
             d.qpos[1] = 0.0
         self.mj.mj_forward(self.model, d)
+        if self.towed:                  # the towed body behind the hitch by the drawbar's static deflection
+            s = d.sensordata
+            d.qpos[self._towed_q] = float(s[self.s_hitch_pos.start]) - self._towed_x0 - towed_n / self.drawbar_k
+            d.qvel[self._towed_dof] = float(s[self.s_hitch_vel.start])
+            self.mj.mj_forward(self.model, d)
+        self._settling = False
+        self.drawbar_n, self._drawbar_loss_w = towed_n, 0.0
+        self.drawbar_loss_j = self.ride_loss_j = self.ground_work_j = 0.0
         self.distance_m = 0.0
         self._apply_forces()                    # loads, deflections of the settled state
+        self._potential0 = self._potential()
 
     # ------------------------------------------------------------------ outputs
     def observe(self) -> dict[str, float]:
@@ -693,5 +856,7 @@ class MultibodyTractor:
         out["cabin_x_m"], out["cabin_y_m"], out["cabin_z_m"], out["cabin_roll_rad"], out["cabin_pitch_rad"] = \
             (float(v) for v in q[c0:c0 + 5])
         out["mechanical_energy_j"] = float(d.energy[0] + d.energy[1])
-        out["kinetic_energy_j"] = float(d.energy[1])
+        # the tractor's own: a towed mass's kinetic energy is the towing load's to report
+        out["kinetic_energy_j"] = float(d.energy[1]) - self.towed_kinetic_energy()
+        out["potential_energy_j"] = self.potential_energy()
         return out

@@ -19,8 +19,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..cosim.component import Component
+from ..cosim.coupling import ShaftSum
 from ..cosim.errors import ConfigError
-from ..cosim.metrics import Metric
+from ..cosim.metrics import EnergyTerm, Metric
 from ..cosim.params import NONNEG, POS, Choice, Key, Num, NumList, Section
 from ..cosim.ports import Port, ports
 from ..models.comfort import rms, weighted_rms
@@ -30,7 +31,7 @@ from ..models.tyre3d import DIFFERENTIALS, LATERAL_LAWS, BrixiusDugoffWheel, axl
 from .body import BODY_METRICS, build_body
 from .common import ENVIRONMENT, SLIP, SOIL_STRENGTH, TYRE_SIZES, VEHICLE
 from .reference3d import run_reference_3d
-from .signals import (AXLES, COMMAND_INPUTS, SPEED_OP, check_not_dragged_back, linearised_ports, per_axle, per_wheel,
+from .signals import (AXLES, COMMAND_INPUTS, SPEED_OP, TRAVEL, check_not_dragged_back, linearised_ports, per_axle, per_wheel,
                       wheel_op_name, wheel_speed_now)
 from .tyres import BRIXIUS, TYRE_METRICS, brixius_contact, tyre_constants, tyre_geometry
 
@@ -70,6 +71,11 @@ MULTIBODY = Section("multibody", {
         "rear_damping_knee_m_per_s": POS,
         "rear_damping_digressive_ratio": Num(0.0, 1.0),
         "anti_roll_stiffness_nm_per_rad": NONNEG,
+    },
+    "drawbar": {
+        "frequency_hz": Key(Num(0.5, 40.0), 8.0, "design",
+                            "a towed mass follows the hitch on a drawbar spring-damper of this frequency"),
+        "damping_ratio": Key(Num(0.05, 2.0), 0.7, "design", "the drawbar's damping ratio"),
     },
     "steer_angle_schedule": {
         "time_s": NumList(NONNEG, min_len=0, increasing=True),
@@ -161,17 +167,31 @@ class MultibodyBodyComponent(Component):
     point). A step: the per-wheel tyre forces of the bus (and the axle speeds under the TCU's
     current command) are expanded in every sub-step; the pull of t acts at the hitch point;
     the steering actuator follows ``multibody.steer_angle_schedule``.
+
+    It owns the travel (``signals.TRAVEL``), as the 1-D body does: a load on it (a towed
+    trailer) is a body of its mass at the hitch, on a drawbar spring-damper
+    (``multibody.drawbar``; models.multibody.MultibodyTractor.set_towed_mass), resisted by the
+    load's force. Its kinetic energy is the load's to report, not the body's.
     """
 
     name = "body"
     parameters = (VEHICLE, ENVIRONMENT, TYRE_SIZES, MULTIBODY, FIELD)
     capabilities = {"tractor.steady_body", "tractor.per_wheel_contact"}
     requires = {"tyre_soil": "tractor.per_wheel_forces"}
-    metrics = BODY_METRICS + COMFORT_METRICS
+    metrics = BODY_METRICS + COMFORT_METRICS + (
+        EnergyTerm("ground_profile", "supply", ("ground_power_w",), power=lambda s, c: s["ground_power_w"],
+                   label="the ground's profile on the tyres (vertical)"),
+        EnergyTerm("potential_vehicle", "storage", ("potential_energy_j",), energy=lambda s, c: s["potential_energy_j"],
+                   label="height of the tractor over the ground's profile"),
+        EnergyTerm("ride_dampers", "loss", ("ride_damping_loss_w",), power=lambda s, c: s["ride_damping_loss_w"],
+                   label="ride dampers (tyres, front axle, cabin, kingpins)"),
+        EnergyTerm("drawbar_damper", "loss", ("drawbar_loss_w",), power=lambda s, c: s["drawbar_loss_w"],
+                   label="drawbar damper (towed mass)"),)
     reference_runner = staticmethod(run_reference_3d)
     inputs = ("pull_n", "wheel_speed_front_rad_s", "wheel_speed_rear_rad_s") + COMMAND_INPUTS + tuple(
         w for a in AXLES for w in (wheel_op_name(a),)) + tuple(
         t.format(wheel=w) for w in WHEELS for t in ("fx_{wheel}_n", "fy_{wheel}_n") + WHEEL_COUPLING)
+    shafts = (TRAVEL,)
     ports = ports("vehicle_speed_m_s", "position_m", "acceleration_m_s2") + per_axle("fz_{axle}_n") + per_wheel(
         "fz_{wheel}_n", "deflection_{wheel}_m", "vx_{wheel}_m_s", "vy_{wheel}_m_s", "camber_{wheel}_rad",
         "side_slip_{wheel}_rad") + per_axle("axle_height_{axle}_m") + ports(
@@ -179,36 +199,60 @@ class MultibodyBodyComponent(Component):
         "pitch_rate_rad_s", "yaw_rate_rad_s", "lateral_speed_m_s", "cabin_accel_x_m_s2", "cabin_accel_y_m_s2",
         "cabin_accel_z_m_s2", "steer_angle_rad") + per_wheel("centre_height_{wheel}_m", role="diagnostic") + ports(
         "front_axle_heave_m", "front_axle_roll_rad", "cabin_x_m", "cabin_y_m", "cabin_z_m", "cabin_roll_rad",
-        "cabin_pitch_rad", "kinetic_energy_j", "grade_force_n", "pull_x_n", role="diagnostic")
+        "cabin_pitch_rad", "kinetic_energy_j", "grade_force_n", "pull_x_n", "drawbar_force_n", "drawbar_loss_w", "ride_damping_loss_w", "ground_power_w", "potential_energy_j", role="diagnostic")
 
     def __init__(self, params, bus0: dict[str, float]):
         from ..models.multibody import LayoutError, MultibodyTractor
+        self.towed = ShaftSum(params.shaft_loads.get(TRAVEL, ()))
         try:
-            self.tractor = MultibodyTractor(params, build_field(params))
+            self.tractor = MultibodyTractor(params, build_field(params), towed=bool(self.towed))
         except LayoutError as exc:
             raise ConfigError(str(exc), file=getattr(params, "source", ""), key=exc.key) from None
         lay = self.tractor.layout
         self.mass_kg = lay.mass_kg
         self.grade_n = lay.mass_kg * lay.g * np.sin(lay.slope_rad)
+        self._source = getattr(params, "source", "")
         sched = params["multibody"]["steer_angle_schedule"]
         self._steer_t, self._steer = list(sched["time_s"]), list(sched["angle_rad"])
         self.v0 = bus0["vehicle_speed_m_s"]
-        self._settled_pull = None
+        self._settled = None
+        self._drawbar_loss_w = self._ride_loss_w = self._ground_w = 0.0
         self.v = self.v0
         self.accel = 0.0
-        self._settle(bus0.get("pull_n", 0.0))
+        self._settle(bus0)
 
     @classmethod
     def steady_body(cls, params):
         """The quasi-static equivalent for the steady start: the same moment balance (1-D load transfer)."""
         return build_body(params, load_transfer=True)
 
-    def _settle(self, pull_n: float) -> None:
-        if pull_n == self._settled_pull:
+    def _towing(self, bus, v: float) -> tuple[float, float]:
+        """(force resisting the towed mass [N], towed mass [kg]) of the travel's loads on ``bus``
+        (0, 0 without any; a load not yet on the bus, as in the first start sweep, counts 0)."""
+        if not self.towed:
+            return 0.0, 0.0
+        known = {name: bus.get(name, 0.0) for ld in self.towed.loads for name in (ld.torque_port, ld.inertia_port)
+                 if name}
+        return -self.towed.torque(known, v), self.towed.inertia(known)
+
+    def _check_towing(self, towed_kg: float) -> None:
+        if towed_kg > 0.0 and self._steer_t:
+            raise ConfigError("a towed mass follows the hitch along x only (a straight run): a trailer takes no steer "
+                              "schedule", file=self._source, key="multibody.steer_angle_schedule")
+
+    def _settle(self, bus) -> None:
+        pull_n = bus.get("pull_n", 0.0)
+        towed_n, towed_kg = self._towing(bus, self.v0)
+        key = (pull_n, towed_n, towed_kg)
+        if key == self._settled:
             return
-        self.tractor.steer_rad = self.steer_at(0.0)
-        self.tractor.settle(self.v0, pull_n)
-        self._settled_pull = pull_n
+        tr = self.tractor
+        if tr.towed:
+            self._check_towing(towed_kg)
+            tr.set_towed_mass(towed_kg)
+        tr.steer_rad = self.steer_at(0.0)
+        tr.settle(self.v0, pull_n, towed_n=towed_n)
+        self._settled = key
         self._out = self._observe(pull_n)
 
     def steer_at(self, t: float) -> float:
@@ -225,10 +269,14 @@ class MultibodyBodyComponent(Component):
         out["acceleration_m_s2"] = self.accel
         out["grade_force_n"] = self.grade_n
         out["pull_x_n"] = pull_n * np.cos(self.tractor.layout.pull_angle_rad)
+        out["drawbar_force_n"] = self.tractor.drawbar_n
+        out["drawbar_loss_w"] = self._drawbar_loss_w
+        out["ride_damping_loss_w"] = self._ride_loss_w
+        out["ground_power_w"] = self._ground_w
         return out
 
     def initial_outputs(self, bus):
-        self._settle(bus["pull_n"])
+        self._settle(bus)
         return dict(self._out)
 
     #: the bus names of WheelForces' fields, per wheel (built once: this runs every macro step)
@@ -248,9 +296,19 @@ class MultibodyBodyComponent(Component):
         tr = self.tractor
         tr.forces = self._wheel_forces(bus)
         tr.pull_n = bus["pull_n"]
+        if self.towed:
+            tr.towed_n, towed_kg = self._towing(bus, self.v)
+            if towed_kg != tr.towed_mass_kg:
+                self._check_towing(towed_kg)
+                tr.set_towed_mass(towed_kg)
         tr.steer_rad = self.steer_at(t + h)
         v_before = self.v
+        drawbar, ride, ground = tr.drawbar_loss_j, tr.ride_loss_j, tr.ground_work_j
         tr.advance(h)
+        # the step's means: integrated over the sub-steps, so the audit's trapezoid of them is exact but for the ends
+        self._drawbar_loss_w = (tr.drawbar_loss_j - drawbar) / h
+        self._ride_loss_w = (tr.ride_loss_j - ride) / h
+        self._ground_w = (tr.ground_work_j - ground) / h
         out = self._observe(bus["pull_n"])
         self.accel = (self.v - v_before) / h
         out["acceleration_m_s2"] = self.accel
