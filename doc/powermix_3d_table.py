@@ -7,7 +7,6 @@ classes A, B and C at two macro steps (the co-simulation's error on a rough road
 
 import os
 import sys
-import tempfile
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, ROOT)
@@ -17,44 +16,29 @@ from powermix_table import _portable  # noqa: E402
 from stored_runs import main  # noqa: E402
 
 from tractor_sim_ros.analysis.powermix import compare_table, datasheet_table, find_cycles, read_cycle, run_powermix  # noqa: E402,E501
-from tractor_sim_ros.cosim.params import read_yaml  # noqa: E402
 from tractor_sim_ros.models.field import ISO8608_GD_N0_M3  # noqa: E402
 
 SCENARIO_1D = os.path.join(ROOT, "config", "scenarios", "powermix_1d.yaml")
 SCENARIO_3D = os.path.join(ROOT, "config", "scenarios", "powermix_3d.yaml")
 TRANSPORT = ("transport_heavy", "transport_light")
 CLASSES = ("A", "B", "C")
-#: the macro steps of the road-class runs [s]: the scenario's, and half of it
+#: the macro steps of the road-class runs [s]: the scenario's, and half of it (``powermix --step``)
 STEPS_S = (0.01, 0.005)
-
-
-def _with_step(path: str, step_s: float, directory: str) -> str:
-    """A copy of scenario ``path`` with macro step ``step_s`` (its parameter file by absolute path)."""
-    import yaml
-    scenario = read_yaml(path)
-    scenario["parameters"] = os.path.normpath(os.path.join(os.path.dirname(path), scenario["parameters"]))
-    scenario["step_s"] = step_s
-    out = os.path.join(directory, f"{os.path.basename(path)[:-5]}_h{step_s * 1e3:g}ms.yaml")
-    with open(out, "w", encoding="utf-8") as fh:
-        yaml.safe_dump(scenario, fh)
-    return out
 
 
 def run_all() -> dict:
     jobs = os.cpu_count() or 1
     cycles = [read_cycle(p) for p in find_cycles(None)]
     out = {"3-D": _portable(run_powermix(SCENARIO_3D, cycles, jobs=jobs)), "road_classes": {}}
-    with tempfile.TemporaryDirectory() as tmp:
-        for step in STEPS_S:
-            scenario = SCENARIO_3D if step == 0.01 else _with_step(SCENARIO_3D, step, tmp)
-            for road_class in CLASSES:
-                transport = [read_cycle(p) for p in find_cycles(None) if os.path.basename(p)[:-5] in TRANSPORT]
-                for c in transport:
-                    c.condition["overrides"] = {**c.condition.get("overrides", {}), "field.road_class": road_class}
-                sheet = run_powermix(scenario, transport, jobs=jobs)
-                out["road_classes"][f"{road_class}@{step * 1e3:g}ms"] = [
-                    {k: r.get(k) for k in ("cycle", "fuel_l_per_100km", "cabin_wk_rms_m_s2", "energy_balance_residual",
-                                           "status")} for r in sheet["rows"]]
+    for step in STEPS_S:
+        for road_class in CLASSES:
+            transport = [read_cycle(p) for p in find_cycles(None) if os.path.basename(p)[:-5] in TRANSPORT]
+            for c in transport:
+                c.condition["overrides"] = {**c.condition.get("overrides", {}), "field.road_class": road_class}
+            sheet = run_powermix(SCENARIO_3D, transport, jobs=jobs, step_s=step)
+            out["road_classes"][f"{road_class}@{step * 1e3:g}ms"] = [
+                {k: r.get(k) for k in ("cycle", "fuel_l_per_100km", "cabin_wk_rms_m_s2", "energy_balance_residual",
+                                       "status")} for r in sheet["rows"]]
     return out
 
 

@@ -132,3 +132,14 @@ def test_a_launched_3d_transport_cycle_equals_the_in_process_one(tmp_path):
     for key in ("fuel_kg", "work_trailer_kwh", "distance_m", "cabin_wk_rms_m_s2"):
         assert b[key] == pytest.approx(a[key], rel=1e-12, abs=1e-15), key
     assert b["energy_balance_residual"] == pytest.approx(a["energy_balance_residual"], abs=1e-12)
+
+
+@pytest.mark.check
+@pytest.mark.parametrize("extra, needle", [(["--step", "0"], "expected > 0"),
+                                           (["--step", "0.005", "--launch"], "ticks at its scenario's step_s")])
+def test_powermix_step_is_checked_before_anything_runs(capsys, extra, needle):
+    """``--step`` (the macro step, in process): > 0, and not with ``--launch`` (the launched run
+    ticks at its scenario's step_s)."""
+    assert main(["powermix", POWERMIX_3D, "--quiet", "--duration", "1", *extra]) == 2
+    err = capsys.readouterr().err
+    assert "--step" in err and needle in err

@@ -243,13 +243,13 @@ def field_average(rows: list[dict]) -> float | None:
 
 # ----------------------------------------------------------------------------- running the set
 def run_cycle(scenario_path: str, overrides: dict, duration_s: float, launch: bool, bag_path: str | None,
-              domain_id: int | None, kind: str) -> dict[str, Any]:
+              domain_id: int | None, kind: str, step_s: float | None = None) -> dict[str, Any]:
     """One cycle's run and its row (executed on a worker). Never raises: a failure is a row
     with ``status: failed`` and the reason. Launched runs are analysed from their bag alone."""
     started = time.perf_counter()
     try:
         from ..tractor import load_scenario, run_cosimulation
-        scenario = load_scenario(scenario_path, overrides, duration_s=duration_s)
+        scenario = load_scenario(scenario_path, overrides, duration_s=duration_s, step_s=step_s)
         params = scenario.params
         train = params["vehicle"]["mass_kg"] + params.get("trailer", {}).get("mass_kg", 0.0)
         density = params["engine"]["fuel_density_kg_per_m3"]
@@ -284,9 +284,11 @@ def _launched(scenario_path, overrides, duration_s, bag_path, domain_id):
 
 def run_powermix(scenario_path: str, cycles: list[Cycle], *, jobs: int = 1, executor: str = "local",
                  scheduler: str | None = None, launch: bool = False, duration_s: float | None = None,
-                 bags_dir: str | None = None, progress=None) -> dict[str, Any]:
+                 bags_dir: str | None = None, progress=None, step_s: float | None = None) -> dict[str, Any]:
     """Every cycle on the executor; the data sheet (a dict: the rows in the cycles' order, the
-    field average, what ran)."""
+    field average, what ran). ``step_s``: the macro step (in process only; default the scenario's)."""
+    if launch and step_s is not None:
+        raise ConfigError("a launched run ticks at its scenario's step_s; set it there", file="--step")
     from ..tractor import load_scenario
     from .study import map_runs
     base = load_scenario(scenario_path)
@@ -296,12 +298,12 @@ def run_powermix(scenario_path: str, cycles: list[Cycle], *, jobs: int = 1, exec
         overrides = cycle.overrides(rated_kw)
         duration = min(cycle.duration_s, duration_s) if duration_s else cycle.duration_s
         try:                           # every cycle checked before any runs
-            load_scenario(scenario_path, overrides, duration_s=duration)
+            load_scenario(scenario_path, overrides, duration_s=duration, step_s=step_s)
         except ConfigError as exc:
             raise ConfigError(f"the cycle {cycle.name} ({cycle.path}): {exc}") from None
         bag = os.path.join(bags_dir, cycle.name) if bags_dir else None
         domain = 100 + (os.getpid() + i) % 100 if launch else None
-        args.append((os.path.abspath(scenario_path), overrides, duration, launch, bag, domain, cycle.kind))
+        args.append((os.path.abspath(scenario_path), overrides, duration, launch, bag, domain, cycle.kind, step_s))
 
     def done(i, count, row):
         if progress is not None:
@@ -314,6 +316,7 @@ def run_powermix(scenario_path: str, cycles: list[Cycle], *, jobs: int = 1, exec
         out_rows.append({"cycle": cycle.name, "title": cycle.title, "kind": cycle.kind, "group": cycle.group,
                          "file": cycle.path, **row})
     return {"powermix": 1, "scenario": os.path.abspath(scenario_path), "mode": "launch" if launch else "in-process",
+            "step_s": step_s if step_s is not None else base.step_s,
             "rated_power_kw": rated_kw, "rows": out_rows, "field_average_g_per_kwh": field_average(out_rows),
             "wall_s": time.perf_counter() - began}
 

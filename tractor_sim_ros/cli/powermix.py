@@ -25,6 +25,9 @@ def add_parser(sub):
     pm.add_argument("--cycles", nargs="+", metavar="FILE_OR_DIR", help="cycle files or directories of them "
                     "(default: config/cycles)")
     add_set(pm, "a fixed override for every cycle (after the cycle's own)")
+    pm.add_argument("--step", type=float, metavar="S",
+                    help="macro step H in seconds, in process (default: the scenario's step_s; a rough road at "
+                         "40 km/h on the 3-D body wants a shorter one, see README)")
     pm.add_argument("--duration", type=float, metavar="S", help="cut every cycle at S simulated seconds (a quick look)")
     pm.add_argument("--jobs", type=int, metavar="N", help="worker processes (default: the number of cores)")
     pm.add_argument("--executor", choices=("local", "dask"), default="local", help="local processes or Dask")
@@ -49,6 +52,10 @@ def main(args) -> int:
         raise ConfigError(f"expected at least 1, got {jobs}", file="--jobs")
     if args.duration is not None and not args.duration > 0:
         raise ConfigError(f"expected > 0, got {args.duration:g}", file="--duration")
+    if args.step is not None and not args.step > 0:
+        raise ConfigError(f"expected > 0, got {args.step:g}", file="--step")
+    if args.step is not None and args.launch:
+        raise ConfigError("a launched run ticks at its scenario's step_s; set it there", file="--step")
     if args.executor == "dask" and not args.scheduler:
         raise ConfigError("--executor dask needs --scheduler ADDRESS (e.g. tcp://127.0.0.1:8786)", file="--scheduler")
     for path, option in ((args.json, "--json"), (args.csv, "--csv")):
@@ -78,7 +85,8 @@ def main(args) -> int:
     if args.bags:
         os.makedirs(args.bags)
     sheet = run_powermix(args.scenario, cycles, jobs=jobs, executor=args.executor, scheduler=args.scheduler,
-                         launch=args.launch, duration_s=args.duration, bags_dir=args.bags, progress=progress)
+                         launch=args.launch, duration_s=args.duration, bags_dir=args.bags, progress=progress,
+                         step_s=args.step)
     if args.json:
         write_json(args.json, sheet)
     if args.csv:
