@@ -49,6 +49,10 @@ def test_the_towed_mass_hangs_on_the_drawbar_with_its_resistance_by_hand():
     assert s["kinetic_energy_j"][-1] == pytest.approx(0.5 * m_tractor * v[-1] ** 2, rel=2e-3)
 
 
+#: the tests sharing the road_classes runs: one xdist worker builds them once
+ROADS = pytest.mark.xdist_group("powermix_3d_roads")
+
+
 @pytest.fixture(scope="module")
 def road_classes():
     """The heavy transport cycle's first 30 s (accelerating from 20 km/h) on classes A and B, and
@@ -58,6 +62,7 @@ def road_classes():
     return runs
 
 
+@ROADS
 def test_the_drawbar_accelerates_the_towed_mass(road_classes):
     """Accelerating from 20 to 40 km/h: the drawbar pulls the trailer's resistance plus
     ``m_t dv/dt``, so over the ramp its mean is ``F_t + m_t (v_end - v_start) / T`` (momentum
@@ -72,6 +77,7 @@ def test_the_drawbar_accelerates_the_towed_mass(road_classes):
     assert float(np.mean(s["drawbar_force_n"][window])) == pytest.approx(expected, rel=0.02)
 
 
+@ROADS
 def test_one_road_class_up_doubles_the_cabin_vibration(road_classes):
     """ISO 8608: each class up is 4x the displacement PSD, so the same seed's profile is 2x the
     heights (tested in test_field_comfort.py). The ride is close to linear at these amplitudes,
@@ -85,6 +91,7 @@ def test_one_road_class_up_doubles_the_cabin_vibration(road_classes):
     assert (b["energy_ride_dampers_j"] - own) / (a["energy_ride_dampers_j"] - own) == pytest.approx(4.0, rel=0.05)
 
 
+@ROADS
 def test_the_rough_road_s_work_goes_into_the_dampers_and_the_tractor_s_height(road_classes):
     """The tyre force is vertical, so the profile does work on the vertical dynamics from outside
     the vehicle: it lifts the tractor and squeezes its springs (the potential-energy storage

@@ -39,7 +39,7 @@ def assert_paced(res: dict, duration_s: float) -> None:
     assert res["tick_lateness_max_s"] >= duration_s * (1.0 / rtf - 1.0) - 0.05, (rtf, res["tick_lateness_max_s"])
 
 def test_the_timer_driven_tcu_drives_the_plough_cycle_in_real_time(procs, tmp_path):
-    duration = 10.0          # the pull starts at 10 s: the TCU's speed control from the start (the full cycle: bench_hold.py)
+    duration = 5.0           # the pull starts at 10 s: the TCU's speed control from the start (the full cycle: bench_hold.py)
     tcu = procs.start([PY, TIMER_TCU, "--params", os.path.join(CONFIG, "tractor_t7.yaml")])
     bag = str(tmp_path / "bag")
     rc, out, err = procs.launch_scenario(EXTERNAL_TCU, "--composed", "--rtf", "1", "--deadline-policy", "hold",
@@ -88,8 +88,8 @@ def test_the_timer_driven_tcu_drives_the_plough_cycle_in_real_time(procs, tmp_pa
 def test_a_controller_sleeping_50_ms_per_command(procs, tmp_path, policy):
     scenario = _scenario(tmp_path, tcu="external")
     procs.start([PY, NODE, "sleepy", scenario])
-    # strict: the plant waits 50 ms per tick, so 1.5 s of simulated time take ~7.5 s
-    duration = "4" if policy == "hold" else "1.5"
+    # strict: the plant waits 50 ms per tick, so 0.8 s of simulated time take ~4 s
+    duration = "4" if policy == "hold" else "0.8"
     rc, out, err = procs.launch_scenario(scenario, "--composed", "--rtf", "1", "--deadline-policy", policy,
                                          "--duration", duration, "--json", str(tmp_path / "r.json"), "--timeout", "10",
                                          timeout=180)

@@ -409,6 +409,9 @@ class MultibodyTractor:
         self.hitch_body = body("rear_ballast")
         self._tractor_root = body("driveline")
         self._potential0 = 0.0
+        self._gravity = tuple(float(x) for x in m.opt.gravity)
+        # the tractor's weight along the ground's normal [N] (every part below the driveline body)
+        self._weight_normal_n = float(m.body_subtreemass[self._tractor_root]) * lay.g * math.cos(lay.slope_rad)
         self.front_axle_body = body("front_axle")
         jnt = lambda n: m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]   # noqa: E731
         self.cabin_dofs = np.array([jnt(n) for n in ("cabin_x", "cabin_y", "cabin_z", "cabin_roll", "cabin_pitch")])
@@ -459,6 +462,8 @@ class MultibodyTractor:
         # dynamics from outside the vehicle, not from its travel
         self.ground_work_j = 0.0
         self._tyre_damping_w = self._cabin_damping_w = self._ground_w = 0.0
+        # the joints MuJoCo damps (front axle heave and roll, kingpins): dissipation c qd^2 [W]
+        self._damped_dofs = [(i, float(c)) for i, c in enumerate(m.dof_damping) if c > 0.0]
         self._settling = False
         mujoco.mj_forward(m, self.data)
 
@@ -492,20 +497,23 @@ class MultibodyTractor:
 
     def _potential(self) -> float:
         m, d = self.model, self.data
-        root = self._tractor_root
-        gravity = m.opt.gravity
         # MuJoCo's potential is gravity (every body) + joint springs: keep the springs
-        com = d.subtree_com[0]
-        springs = float(d.energy[0]) + float(m.body_subtreemass[0]) * float(
-            gravity[0] * com[0] + gravity[1] * com[1] + gravity[2] * com[2])
-        height = float(m.body_subtreemass[root]) * self.layout.g * math.cos(self.layout.slope_rad) * float(
-            d.subtree_com[root, 2])
+        gx, gy, gz = self._gravity
+        cx, cy, cz = d.subtree_com[0].tolist()
+        springs = float(d.energy[0]) + float(m.body_subtreemass[0]) * (gx * cx + gy * cy + gz * cz)
+        height = self._weight_normal_n * float(d.subtree_com[self._tractor_root, 2])
         tyres = 0.0
         for k, delta in zip(self.k_list, self.deflection):
             if delta > 0.0:
                 tyres += 0.5 * k * delta * delta
-        q = d.qpos[self._cabin_q0:self._cabin_q0 + 5]
-        cabin = float(0.5 * q @ self._gen_k @ q - self.cabin_preload @ q)
+        q = d.qpos[self._cabin_q0:self._cabin_q0 + 5].tolist()
+        pre = self._gen_preload_list
+        cabin = 0.0
+        for i, row in enumerate(self._gen_k_rows):
+            spring = 0.0
+            for j, v in row:
+                spring += v * q[j]
+            cabin += (0.5 * spring - pre[i]) * q[i]
         return springs + height + tyres + cabin
 
     def towed_kinetic_energy(self) -> float:
@@ -568,6 +576,11 @@ class MultibodyTractor:
         self._gen_preload = self.cabin_preload
         self._gen_k_list, self._gen_c_list = self._gen_k.tolist(), self._gen_c.tolist()
         self._rear_J_list, self._gen_preload_list = self._rear_J.tolist(), self._gen_preload.tolist()
+        # the same, row by row without their zeros (the symmetric layout leaves 11 of the 25):
+        # the sums skip only exact zeros, in the same order, so they are the full ones to the bit
+        sparse = lambda rows: [[(j, v) for j, v in enumerate(row) if v != 0.0] for row in rows]   # noqa: E731
+        self._gen_k_rows, self._gen_c_rows = sparse(self._gen_k_list), sparse(self._gen_c_list)
+        self._rear_J_rows = sparse(self._rear_J_list)
 
     def rear_damper_force(self, dz: float, vz: float) -> float:
         """Rear cabin damper force [N] (against vz) at stroke dz [m] from mid stroke and relative
@@ -579,23 +592,35 @@ class MultibodyTractor:
         s = vz if a <= knee else math.copysign(knee + ratio * (a - knee), vz)
         return -c0 * (1.0 + gain * dz * dz) * s
 
-    def _cabin_forces(self) -> np.ndarray:
+    def _cabin_forces(self) -> list:
+        """The cabin mounts' generalised forces on (x, y, z, roll, pitch) at the current state,
+        ``p - K q - C qd`` of the linear mounts (``J^T K J``, ``J^T C J``, precomputed) plus the
+        rear dampers' nonlinear force through their rows of J; sets ``_cabin_damping_w``, the
+        dampers' power ``qd^T C qd - sum F v`` [W]. Pure Python over the non-zero entries."""
         d = self.data
         q = d.qpos[self._cabin_q0:self._cabin_q0 + 5].tolist()
         qd = d.qvel[self._cabin_v0:self._cabin_v0 + 5].tolist()
-        # linear mounts as generalised stiffness/damping J^T K J, J^T C J (precomputed), the
-        # rear dampers' nonlinear force through their two rows of J (pure Python: 5 x 5)
-        gk, gc, pre = self._gen_k_list, self._gen_c_list, self._gen_preload_list
-        damping = [sum(gc[i][j] * qd[j] for j in range(5)) for i in range(5)]
-        gen = [pre[i] - sum(gk[i][j] * q[j] for j in range(5)) - damping[i] for i in range(5)]
-        # the dampers' power [W]: qd^T C qd of the linear ones, -F v of the rear ones
-        damped = sum(damping[i] * qd[i] for i in range(5))
-        for row in self._rear_J_list:
-            v = sum(row[j] * qd[j] for j in range(5))
-            f = self.rear_damper_force(sum(row[j] * q[j] for j in range(5)), v)
-            damped -= f * v
-            for j in range(5):
-                gen[j] += row[j] * f
+        pre = self._gen_preload_list
+        gen = [0.0] * 5
+        damped = 0.0
+        for i, (k_row, c_row) in enumerate(zip(self._gen_k_rows, self._gen_c_rows)):
+            spring = 0.0
+            for j, v in k_row:
+                spring += v * q[j]
+            damping = 0.0
+            for j, v in c_row:
+                damping += v * qd[j]
+            gen[i] = pre[i] - spring - damping
+            damped += damping * qd[i]
+        for row in self._rear_J_rows:
+            stroke = rate = 0.0
+            for j, v in row:
+                stroke += v * q[j]
+                rate += v * qd[j]
+            f = self.rear_damper_force(stroke, rate)
+            damped -= f * rate
+            for j, v in row:
+                gen[j] += v * f
         self._cabin_damping_w = damped
         return gen
 
@@ -719,6 +744,16 @@ class MultibodyTractor:
         d.ctrl[0] = self.steer_rad
         self.fz, self.deflection, self.vx, self.vy = fz_all, defl_all, vx_all, vy_all
 
+    def _refresh_state(self) -> None:
+        """The wheel loads, deflections, contact velocities, the heading and the drawbar's pull of
+        the current state: what :meth:`_apply_forces` finds, without the forces (the next
+        sub-step computes those first)."""
+        s = self.data.sensordata.tolist()
+        self._heading = self._heading_from(s)
+        self.fz, self.deflection, self.vx, self.vy = self._wheel_state(s)[:4]
+        if self.towed and not self._settling:
+            self.drawbar_n, self._drawbar_loss_w = self._drawbar(s)
+
     def advance(self, h: float, hold_forward_speed: float | None = None, extra_damping: float = 0.0) -> None:
         """Move the state by h [s] in sub-steps. ``hold_forward_speed`` (settling only): keep the
         chassis' forward speed at that value; ``extra_damping`` [1/s]: damp every other chassis
@@ -734,8 +769,12 @@ class MultibodyTractor:
             if not self._settling:
                 # what the sub-step's dampers dissipate, at its start: tyres, cabin mounts, joints
                 # (front axle, kingpins: MuJoCo's qfrc_damper of the velocity stage), the drawbar
-                self.ride_loss_j += (self._tyre_damping_w + self._cabin_damping_w
-                                     - float(np.dot(d.qfrc_damper, d.qvel))) * self.substep_s
+                qv = d.qvel
+                joints = 0.0
+                for dof, c in self._damped_dofs:
+                    v = float(qv[dof])
+                    joints += c * v * v
+                self.ride_loss_j += (self._tyre_damping_w + self._cabin_damping_w + joints) * self.substep_s
                 self.ground_work_j += self._ground_w * self.substep_s
                 if self.towed:
                     self.drawbar_loss_j += self._drawbar_loss_w * self.substep_s
@@ -818,7 +857,7 @@ class MultibodyTractor:
         d = self.data
         # the kinematics and sensors are current (see advance); the accelerometer is the last
         # sub-step's (the acceleration stage runs in mj_step2)
-        self._apply_forces()
+        self._refresh_state()
         s = d.sensordata
         pos, vel, head, yax = self.wheel_kinematics()
         out = {}
