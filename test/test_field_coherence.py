@@ -285,3 +285,16 @@ def test_the_tractor_field_is_built_with_the_files_coherence_and_enveloping():
     plain = build_field(load_scenario(path, {**rough, "field.coherence": "independent",
                                              "field.contact_length_m": 0.0}).params)
     assert isinstance(plain, Iso8608Field) and plain.coherence == "independent"
+
+
+@pytest.mark.check
+def test_height_and_slope_is_height_and_slope_to_the_bit():
+    """The wheel models' one-call look-up gives exactly what height() and slope() give, inside
+    the field, between the tracks, beyond both ends (clamped: slope 0) and on a flat field."""
+    from tractor_sim_ros.models.field import FlatField, make_field
+    spec = {"profile": "iso8608", "road_class": "C", "seed": 3, "length_m": 200.0, "coherence": "isotropic",
+            "contact_length_m": 0.4}
+    rng = np.random.default_rng(5)
+    for field in (make_field(spec, 1.9), make_field(dict(spec, contact_length_m=0.0), 1.9), FlatField()):
+        for x, y in zip(rng.uniform(-5.0, 205.0, 400), rng.uniform(-1.5, 1.5, 400)):
+            assert field.height_and_slope(x, y) == (field.height(x, y), field.slope(x, y))

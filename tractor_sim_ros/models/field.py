@@ -73,6 +73,10 @@ class FlatField:
         """``dh/dx = 0`` [m/m] at any (x_m, y_m) [m]."""
         return 0.0
 
+    def height_and_slope(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """(:meth:`height`, :meth:`slope`) at (x_m, y_m) [m]: (0, 0)."""
+        return 0.0, 0.0
+
     def __repr__(self) -> str:
         return "FlatField()"
 
@@ -296,6 +300,20 @@ class _TwoTrackGrid:
         sl = left[i + 1] - left[i]
         sr = right[i + 1] - right[i]
         return (sr + u * (sl - sr)) * self._inv_dx
+
+    def height_and_slope(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """(:meth:`height`, :meth:`slope`) at (x_m, y_m) [m] from one grid look-up, the same
+        arithmetic (the wheel models need both in every sub-step)."""
+        i, t, u, clamped = self._locate(x_m, y_m)
+        left, right = self._left, self._right
+        l0, l1, r0, r1 = left[i], left[i + 1], right[i], right[i + 1]
+        hl = l0 + t * (l1 - l0)
+        hr = r0 + t * (r1 - r0)
+        if clamped:
+            return hr + u * (hl - hr), 0.0
+        sl = l1 - l0
+        sr = r1 - r0
+        return hr + u * (hl - hr), (sr + u * (sl - sr)) * self._inv_dx
 
 
 class Iso8608Field(_TwoTrackGrid):

@@ -402,6 +402,10 @@ class MultibodyTractor:
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self.field = field
+        # height and slope under a wheel in one call (a field of the Field protocol may give
+        # only the two: then both, one after the other)
+        self._surface = getattr(field, "height_and_slope", None) or (
+            lambda x, y: (field.height(x, y), field.slope(x, y)))
         self.fixed = fixed_chassis
         m = self.model
         body = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)   # noqa: E731
@@ -663,7 +667,7 @@ class MultibodyTractor:
         """Per wheel, from the sensors ``s``: normal load Fz (the tyre spring-damper on the
         deflection over the field), deflection, contact velocity along/across the heading,
         heading (hx, hy), centre height over the ground (lists of 4)."""
-        height_at, slope_at = self.field.height, self.field.slope
+        surface = self._surface
         p0, v0, x0 = self.s_pos.start, self.s_vel.start, self.s_xaxis.start
         radius, k_tyre, c_tyre = self.radius_list, self.k_list, self.c_list
         fz_all, defl_all, vx_all, vy_all = [0.0] * 4, [0.0] * 4, [0.0] * 4, [0.0] * 4
@@ -677,11 +681,12 @@ class MultibodyTractor:
             hx, hy = s[x0 + j], s[x0 + j + 1]
             n = math.sqrt(hx * hx + hy * hy)
             hx, hy = hx / n, hy / n
-            height = pz - height_at(px, py)
+            ground, ground_slope = surface(px, py)
+            height = pz - ground
             deflection = radius[i] - height
             fz = 0.0
             if deflection > 0.0:
-                rise = slope_at(px, py) * ux                 # the ground's rise under the wheel dh/dt
+                rise = ground_slope * ux                     # the ground's rise under the wheel dh/dt
                 rate = uz - rise                             # -d(deflection)/dt
                 fz = k_tyre[i] * deflection - c_tyre[i] * rate
                 if fz > 0.0:
