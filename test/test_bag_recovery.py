@@ -28,7 +28,7 @@ PROCESSES = ("conductor", "engine")
 def test_a_sigkill_of_any_process_leaves_a_bag_that_reports(victim, procs, tmp_path, capsys):
     bag = tmp_path / "run"
     p = procs.start([PY, "-m", "tractor_sim_ros.cli", "launch", SCENARIO, "--duration", "60", "--rtf", "8",
-                     "--timeout", "1", "--bag", str(bag)])
+                     "--timeout", "5", "--bag", str(bag)])
     pids, line = _wait_for_run(p)
     procs.node_pids += pids
     pid = int(re.search(rf"\b{victim} pid (\d+)", line).group(1))
@@ -38,7 +38,11 @@ def test_a_sigkill_of_any_process_leaves_a_bag_that_reports(victim, procs, tmp_p
     # every simulated second (~36 kB of this run), so 100 kB on disk is > 2.5 s recorded; then a
     # random tick a little later
     data, deadline = bag / "run.mcap", time.monotonic() + 60.0
+    # (--timeout 5: the killed process is named 5 s after its last answer; 1 s, as before
+    # 2026-12-22, was shorter than a loaded core's pause and ended a run before the kill)
     while time.monotonic() < deadline and (not data.exists() or data.stat().st_size < 100_000):
+        if p.poll() is not None:
+            pytest.fail(f"the run ended before the kill (exit {p.returncode}): {p.communicate()[1][-2000:]}")
         time.sleep(0.05)
     assert data.exists() and data.stat().st_size >= 100_000, "the recording did not get going"
     rng = random.Random(os.getpid() + PROCESSES.index(victim))

@@ -433,7 +433,7 @@ class MultibodyTractor:
         self.radius_list = [lay.radius_unloaded[AXLE_OF[w]] for w in WHEELS]
         self.k_list = [lay.tyre[AXLE_OF[w]]["vertical_stiffness_n_per_m"] for w in WHEELS]
         self.c_list = [lay.tyre[AXLE_OF[w]]["vertical_damping_ns_per_m"] for w in WHEELS]
-        self._wrench = np.zeros((4, 6))
+        self._wheel_ids = [int(k) for k in self.wheel_ids]     # the sub-step writes their rows one by one
         self._heading = (1.0, 0.0)
         self._cos_beta, self._sin_beta = math.cos(lay.pull_angle_rad), math.sin(lay.pull_angle_rad)
         self._cabin_setup(mb["cabin"], lay)
@@ -714,9 +714,9 @@ class MultibodyTractor:
         f = self.forces
         fx_op, fy_op, dfx_dv, dfx_dw, dfx_dfz = f.fx, f.fy, f.dfx_dv, f.dfx_dw, f.dfx_dfz
         dfy_dvy, dfy_dfz, vx_op, vy_op, fz_op, dw = f.dfy_dvy, f.dfy_dfz, f.vx_op, f.vy_op, f.fz_op, f.dw
-        wrench = self._wrench
+        xf = d.xfrc_applied
         fz_all, defl_all, vx_all, vy_all, hx_all, hy_all, h_all = self._wheel_state(s)
-        for i in range(4):
+        for i, body in enumerate(self._wheel_ids):
             fz, vx, vy, hx, hy, height = fz_all[i], vx_all[i], vy_all[i], hx_all[i], hy_all[i], h_all[i]
             if fz > 0.0:
                 dfz = fz - fz_op[i]
@@ -726,10 +726,7 @@ class MultibodyTractor:
                 fx = fy = 0.0
             gx, gy = fx * hx - fy * hy, fx * hy + fy * hx
             # applied at the contact point, ``height`` below the centre: torque (0, 0, -height) x F
-            w = wrench[i]
-            w[0], w[1], w[2], w[3], w[4], w[5] = gx, gy, fz, height * gy, -height * gx, 0.0
-        xf = d.xfrc_applied
-        xf[self.wheel_ids] = wrench
+            xf[body] = (gx, gy, fz, height * gy, -height * gx, 0.0)
         # the pull at the rear-ballast CG: F cos(beta) backward along the heading, F sin(beta) down
         hd = self._heading_from(s)
         self._heading = hd
@@ -743,8 +740,11 @@ class MultibodyTractor:
                 self.drawbar_n, self._drawbar_loss_w = pull, loss
                 xf[self.hitch_body, 0] -= pull
                 xf[self.towed_body, 0] = pull - self.towed_n
+        # the only generalised forces applied are the cabin mounts' (settle's damping of the other
+        # dofs is added after this and cleared here): the rest of qfrc_applied stays 0
         qf = d.qfrc_applied
-        qf[:] = 0.0
+        if self._settling:
+            qf[:] = 0.0
         qf[self._cabin_v0:self._cabin_v0 + 5] = self._cabin_forces()
         d.ctrl[0] = self.steer_rad
         self.fz, self.deflection, self.vx, self.vy = fz_all, defl_all, vx_all, vy_all
@@ -755,9 +755,12 @@ class MultibodyTractor:
         sub-step computes those first)."""
         s = self.data.sensordata.tolist()
         self._heading = self._heading_from(s)
-        self.fz, self.deflection, self.vx, self.vy = self._wheel_state(s)[:4]
+        state = self._wheel_state(s)
+        self.fz, self.deflection, self.vx, self.vy = state[:4]
+        self._centre_heights = state[6]
         if self.towed and not self._settling:
             self.drawbar_n, self._drawbar_loss_w = self._drawbar(s)
+        return s
 
     def advance(self, h: float, hold_forward_speed: float | None = None, extra_damping: float = 0.0) -> None:
         """Move the state by h [s] in sub-steps. ``hold_forward_speed`` (settling only): keep the
@@ -850,6 +853,7 @@ class MultibodyTractor:
             d.qvel[self._towed_dof] = float(s[self.s_hitch_vel.start])
             self.mj.mj_forward(self.model, d)
         self._settling = False
+        d.qfrc_applied[:] = 0.0
         self.drawbar_n, self._drawbar_loss_w = towed_n, 0.0
         self.drawbar_loss_j = self.ride_loss_j = self.ground_work_j = 0.0
         self.distance_m = 0.0
@@ -862,17 +866,15 @@ class MultibodyTractor:
         d = self.data
         # the kinematics and sensors are current (see advance); the accelerometer is the last
         # sub-step's (the acceleration stage runs in mj_step2)
-        self._refresh_state()
-        s = d.sensordata
-        pos, vel, head, yax = self.wheel_kinematics()
+        s = self._refresh_state()
         out = {}
-        field = self.field
+        heights, y0 = self._centre_heights, self.s_yaxis.start
         for i, (kfz, kdef, kvx, kvy, kcam, kss, kh) in enumerate(_OBSERVE_KEYS):
             vx, vy = self.vx[i], self.vy[i]
             out[kfz], out[kdef], out[kvx], out[kvy] = self.fz[i], self.deflection[i], vx, vy
-            out[kcam] = math.asin(max(-1.0, min(1.0, float(yax[i, 2]))))
+            out[kcam] = math.asin(max(-1.0, min(1.0, s[y0 + 3 * i + 2])))      # the spin axis' z component
             out[kss] = math.atan2(vy, max(abs(vx), 0.3))
-            out[kh] = float(pos[i, 2]) - field.height(float(pos[i, 0]), float(pos[i, 1]))
+            out[kh] = heights[i]                   # the centre's height over the ground under it
         out["fz_front_n"] = out["fz_fl_n"] + out["fz_fr_n"]
         out["fz_rear_n"] = out["fz_rl_n"] + out["fz_rr_n"]
         out["axle_height_front_m"] = 0.5 * (out["centre_height_fl_m"] + out["centre_height_fr_m"])

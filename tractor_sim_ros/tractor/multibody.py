@@ -351,47 +351,60 @@ class Tyre3dComponent(Component):
         """The 1-D Brixius contact per axle, for the steady start."""
         return brixius_contact(params), tyre_geometry(params, "front"), tyre_geometry(params, "rear")
 
+    #: per axle: its wheels' input and output names, and its own output names (built once:
+    #: this runs every macro step)
+    _AXLE_KEYS = tuple(
+        (a, tuple((wn, (f"vx_{wn}_m_s", f"vy_{wn}_m_s", f"fz_{wn}_n", f"deflection_{wn}_m"),
+                   (f"fx_{wn}_n", f"fy_{wn}_n", f"fres_{wn}_n", f"slip_{wn}", f"ft_{wn}", f"fr_{wn}",
+                    f"mobility_{wn}", f"dfx_dv_{wn}", f"dfx_dw_{wn}", f"dfx_dfz_{wn}", f"dfy_dvy_{wn}",
+                    f"dfy_dfz_{wn}", f"vx_op_{wn}_m_s", f"vy_op_{wn}_m_s", f"fz_op_{wn}_n"))
+                  for wn in wheels),
+         (f"fx_{a}_n", f"fres_{a}_n", f"slip_{a}", f"ft_{a}", f"fr_{a}", f"mobility_{a}", f"deflection_{a}_m",
+          f"dfx_dw_{a}", f"dfx_dv_{a}", f"dfres_dw_{a}", f"dfres_dv_{a}", wheel_op_name(a)))
+        for a, wheels in (("front", ("fl", "fr")), ("rear", ("rl", "rr"))))
+
     def _outputs(self, bus) -> dict[str, float]:
         v = bus["vehicle_speed_m_s"]
         out = {SPEED_OP: v}
         k = self._slope
-        for a, (left, right) in (("front", ("fl", "fr")), ("rear", ("rl", "rr"))):
+        wheels = self.wheels
+        for a, ((left, keys_l, outs_l), (right, keys_r, outs_r)), axle_keys in self._AXLE_KEYS:
             w_axle = wheel_speed_now(bus, a)
-            states = {wn: (bus[f"vx_{wn}_m_s"], bus[f"vy_{wn}_m_s"], bus[f"fz_{wn}_n"], bus[f"deflection_{wn}_m"])
-                      for wn in (left, right)}
-            c_l, c_r, r_l, r_r = axle_contacts(self.differential, w_axle, self.wheels[left], self.wheels[right],
-                                               states[left], states[right], self.v0)
-            sums = dict.fromkeys(("fx", "fres", "dfx_dw", "dfx_dv", "dfres_dw", "dfres_dv", "fz"), 0.0)
-            means = dict.fromkeys(("slip", "mobility", "deflection"), 0.0)
-            for wn, c, ratio in ((left, c_l, r_l), (right, c_r, r_r)):
-                vx, vy, fz, deflection = states[wn]
-                out[f"fx_{wn}_n"], out[f"fy_{wn}_n"], out[f"fres_{wn}_n"] = c.fx_n, c.fy_n, c.fres_n
-                out[f"slip_{wn}"], out[f"ft_{wn}"], out[f"fr_{wn}"], out[f"mobility_{wn}"] = \
-                    c.slip, c.ft, c.fr, c.mobility
-                out[f"dfx_dv_{wn}"], out[f"dfx_dw_{wn}"] = k * c.dfx_dv, k * c.dfx_dw * ratio
-                out[f"dfx_dfz_{wn}"], out[f"dfy_dvy_{wn}"], out[f"dfy_dfz_{wn}"] = \
-                    k * c.dfx_dfz, k * c.dfy_dvy, k * c.dfy_dfz
-                out[f"vx_op_{wn}_m_s"], out[f"vy_op_{wn}_m_s"], out[f"fz_op_{wn}_n"] = vx, vy, fz
-                sums["fx"] += c.fx_n
-                sums["fres"] += c.fres_n
-                sums["dfx_dw"] += c.dfx_dw * ratio
-                sums["dfx_dv"] += c.dfx_dv
-                sums["dfres_dw"] += c.dfres_dw * ratio
-                sums["dfres_dv"] += c.dfres_dv
-                sums["fz"] += fz
-                means["slip"] += 0.5 * c.slip
-                means["mobility"] += 0.5 * c.mobility
-                means["deflection"] += 0.5 * deflection
-            fz = sums["fz"]
-            out[f"fx_{a}_n"], out[f"fres_{a}_n"] = sums["fx"], sums["fres"]
-            out[f"slip_{a}"] = means["slip"]
-            out[f"ft_{a}"] = sums["fx"] / fz if fz > 0 else 0.0
+            state_l = tuple(bus[n] for n in keys_l)
+            state_r = tuple(bus[n] for n in keys_r)
+            c_l, c_r, r_l, r_r = axle_contacts(self.differential, w_axle, wheels[left], wheels[right],
+                                               state_l, state_r, self.v0)
+            fx_sum = fres_sum = dfx_dw_sum = dfx_dv_sum = dfres_dw_sum = dfres_dv_sum = fz = 0.0
+            slip_mean = mobility_mean = deflection_mean = 0.0
+            for (vx, vy, fz_w, deflection), c, ratio, names in ((state_l, c_l, r_l, outs_l),
+                                                                 (state_r, c_r, r_r, outs_r)):
+                (n_fx, n_fy, n_fres, n_slip, n_ft, n_fr, n_mob, n_dv, n_dw, n_dfz, n_dvy, n_dyfz,
+                 n_vx, n_vy, n_fz) = names
+                out[n_fx], out[n_fy], out[n_fres] = c.fx_n, c.fy_n, c.fres_n
+                out[n_slip], out[n_ft], out[n_fr], out[n_mob] = c.slip, c.ft, c.fr, c.mobility
+                out[n_dv], out[n_dw] = k * c.dfx_dv, k * c.dfx_dw * ratio
+                out[n_dfz], out[n_dvy], out[n_dyfz] = k * c.dfx_dfz, k * c.dfy_dvy, k * c.dfy_dfz
+                out[n_vx], out[n_vy], out[n_fz] = vx, vy, fz_w
+                fx_sum += c.fx_n
+                fres_sum += c.fres_n
+                dfx_dw_sum += c.dfx_dw * ratio
+                dfx_dv_sum += c.dfx_dv
+                dfres_dw_sum += c.dfres_dw * ratio
+                dfres_dv_sum += c.dfres_dv
+                fz += fz_w
+                slip_mean += 0.5 * c.slip
+                mobility_mean += 0.5 * c.mobility
+                deflection_mean += 0.5 * deflection
+            n_fx, n_fres, n_slip, n_ft, n_fr, n_mob, n_defl, n_dw, n_dv, n_rdw, n_rdv, n_op = axle_keys
+            out[n_fx], out[n_fres] = fx_sum, fres_sum
+            out[n_slip] = slip_mean
+            out[n_ft] = fx_sum / fz if fz > 0 else 0.0
             s, _ = travel_direction(v, self.v0)
-            out[f"fr_{a}"] = sums["fres"] / (fz * s) if fz > 0 and s != 0 else 0.0
-            out[f"mobility_{a}"], out[f"deflection_{a}_m"] = means["mobility"], means["deflection"]
-            out[f"dfx_dw_{a}"], out[f"dfx_dv_{a}"] = k * sums["dfx_dw"], k * sums["dfx_dv"]
-            out[f"dfres_dw_{a}"], out[f"dfres_dv_{a}"] = k * sums["dfres_dw"], k * sums["dfres_dv"]
-            out[wheel_op_name(a)] = w_axle
+            out[n_fr] = fres_sum / (fz * s) if fz > 0 and s != 0 else 0.0
+            out[n_mob], out[n_defl] = mobility_mean, deflection_mean
+            out[n_dw], out[n_dv] = k * dfx_dw_sum, k * dfx_dv_sum
+            out[n_rdw], out[n_rdv] = k * dfres_dw_sum, k * dfres_dv_sum
+            out[n_op] = w_axle
         return out
 
     def initial_outputs(self, bus):
