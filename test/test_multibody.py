@@ -1,7 +1,8 @@
 """The 3-D multibody body (models.multibody on MuJoCo) against hand-computed physics.
 
 * static equilibrium on flat ground: sum Fz = m g within 0.5 %, front/rear split = the moment
-  balance (the parameter file's front share) within 1 %;
+  balance (the parameter file's front share) within 1 %; on a rough field, the start at rest on
+  the ground under the wheels (no settling jump);
 * a steady pull F at beta from the rear-ballast CG: the change of the axle loads = the
   quasi-static moment balance (models.body.LoadTransferBody, computed independently) within 3 %;
 * front ballast 1064 -> 2000 kg: the front load rises by ``dm g (L + a) / L`` (2 %; exactly by
@@ -58,6 +59,31 @@ def test_static_equilibrium_on_flat_ground(ballast_kg):
     # left and right alike on flat ground
     assert o["fz_fl_n"] == pytest.approx(o["fz_fr_n"], rel=1e-9)
     assert o["fz_rl_n"] == pytest.approx(o["fz_rr_n"], rel=1e-9)
+
+
+def test_on_a_rough_field_the_tractor_starts_at_rest_on_the_ground_under_it():
+    """Settling travels at the forward speed, then the chassis is put back at x = 0: on a rough
+    field it settles on the ground it starts on (models.multibody.settle), so the start is the
+    static equilibrium there: the tyre springs carry m g and no wheel load jumps when the run begins. Before
+    2026-12-22 it settled on the ground 12 s further on: at 2 m/s on this class B field the
+    springs then carried m g - 2.4 % and a wheel load moved 4.9 kN in the first 50 ms (measured
+    now: 2.7e-7 and 0.12 kN)."""
+    from tractor_sim_ros.tractor.multibody import build_field
+    sc = load_scenario(SCENARIO, {"field.profile": "iso8608", "field.road_class": "B", "field.seed": 7})
+    tr = MultibodyTractor(sc.params, build_field(sc.params))
+    tr.settle(2.0, 0.0)
+    start = tr.observe()
+    g = sc.params["environment"]["gravity_m_per_s2"]
+    # the tyre springs carry the weight (their dampers see the ground rise under the moving
+    # wheels at t0, as they will in the run: that is not the settling's)
+    springs = sum(k * start[f"deflection_{w}_m"] for k, w in zip(tr.k_list, ("fl", "fr", "rl", "rr")))
+    assert springs == pytest.approx(tr.layout.mass_kg * g, rel=1e-6)
+    loads = [start[f"fz_{w}_n"] for w in ("fl", "fr", "rl", "rr")]
+    tr.advance(0.05)                     # 50 ms on, holding the forward speed's tyre forces at 0
+    after = tr.observe()
+    moved = max(abs(after[f"fz_{w}_n"] - f) for w, f in zip(("fl", "fr", "rl", "rr"), loads))
+    # what 0.1 m of travel over the profile changes, not a settling jump
+    assert moved < 1000.0, moved
 
 
 def _front_load_by_moment_balance(tr, pull_n):

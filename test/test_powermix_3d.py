@@ -84,7 +84,7 @@ def test_one_road_class_up_doubles_the_cabin_vibration(road_classes):
     so the cabin's W_k RMS doubles (measured 1.96; the rear dampers are digressive above their
     knee, which class C reaches at 40 km/h: 2.3 there), and what the dampers dissipate of the
     road's excitation (less what the drive's own transients excite on a flat road: 81 J)
-    quadruples (measured 3.95)."""
+    quadruples (measured 3.96)."""
     a, b, flat = (road_classes[k].results for k in ("A", "B", "flat"))
     assert b["cabin_accel_wk_rms_m_s2"] / a["cabin_accel_wk_rms_m_s2"] == pytest.approx(2.0, rel=0.05)
     own = flat["energy_ride_dampers_j"]
@@ -96,10 +96,10 @@ def test_the_rough_road_s_work_goes_into_the_dampers_and_the_tractor_s_height(ro
     """The tyre force is vertical, so the profile does work on the vertical dynamics from outside
     the vehicle: it lifts the tractor and squeezes its springs (the potential-energy storage
     term) and the dampers dissipate it (tyres, front axle, cabin). Measured over these 30 s:
-    1214 J of 1316 J fed in on class A, 3968 of 4246 J on B; the rest, 7 %, is the sub-step
+    1184 J of 1306 J fed in on class A, 3900 of 4226 J on B; the rest, 8-9 %, is the sub-step
     integrator's energy error on the stiff tyre modes. These are terms of the audit, which
     closes to 0.5 % (the issue's bound; measured -2.7e-3 / -1.5e-3, mostly the co-simulation's
-    own error on the acceleration at H = 10 ms, as on a flat road: -3.5e-3)."""
+    own error on the acceleration at H = 10 ms, as on a flat road: -3.4e-3)."""
     for c in ("A", "B"):
         r = road_classes[c].results
         assert r["energy_ground_profile_j"] > 1e3

@@ -57,6 +57,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .body import static_axle_height
+from .field import FlatField
 
 WHEELS = ("fl", "fr", "rl", "rr")
 #: Share of ``front_axle_mass_kg`` in each steering knuckle (the rest is the beam).
@@ -832,16 +833,28 @@ class MultibodyTractor:
         self.towed_n = towed_n
         self._settling = True
         fa = pull_n * math.cos(self.layout.pull_angle_rad) + towed_n
+        surface = self._surface
+        if not self.fixed and not isinstance(self.field, FlatField):
+            # the chassis travels while it settles, and is put back at x = 0 after: on a rough
+            # ground it settles on the ground it starts on, the profile under each wheel taken
+            # where the wheel will be at t0 (the chassis' travel so far taken off). That ground
+            # moves with the chassis, so it does not rise under the wheel (slope 0)
+            def start_ground(x: float, y: float) -> tuple[float, float]:
+                return surface(x - float(d.qpos[0]), y - float(d.qpos[1]))[0], 0.0
+            self._surface = start_ground
         # passes of duration_s / 3: share the pull by the load, settle with extra damping, until
         # nothing moves any more (at most 4 duration_s; deterministic either way)
-        for k in range(12):
-            total = sum(self.fz)
-            share = np.array(self.fz) / total if total > 0 else np.full(4, 0.25)
-            self.forces = WheelForces.none()
-            self.forces.fx = fa * share
-            self.advance(duration_s / 3.0, hold_forward_speed=forward_speed, extra_damping=20.0)
-            if k >= 2 and float(np.max(np.abs(d.qvel[2:]))) < 1e-9:
-                break
+        try:
+            for k in range(12):
+                total = sum(self.fz)
+                share = np.array(self.fz) / total if total > 0 else np.full(4, 0.25)
+                self.forces = WheelForces.none()
+                self.forces.fx = fa * share
+                self.advance(duration_s / 3.0, hold_forward_speed=forward_speed, extra_damping=20.0)
+                if k >= 2 and float(np.max(np.abs(d.qvel[2:]))) < 1e-9:
+                    break
+        finally:
+            self._surface = surface
         d.qvel[2:] = 0.0
         if not self.fixed:
             d.qpos[0] = 0.0
