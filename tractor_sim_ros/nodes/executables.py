@@ -23,6 +23,7 @@ import signal
 import sys
 import threading
 import time
+from typing import NoReturn
 
 from ..cosim.errors import ComponentError, ConfigError, SimulationError, one_line
 from .config import PARAMETERS, check_participants, declare_component_parameters, make_node, read_config
@@ -307,9 +308,26 @@ def role_from_remap(argv: list[str]) -> str | None:
     return None
 
 
-def main(args: list[str] | None = None) -> int:
+def main(args: list[str] | None = None) -> NoReturn:
     """``tractor_sim_node [ROLE ...] [--ros-args ...]``: the roles given, or the one the
-    ``__node`` remap names."""
+    ``__node`` remap names. The executable's entry point: it ends the process (see
+    :func:`exit_process`); :func:`run_nodes` returns the exit code instead."""
+    exit_process(run(args))
+
+
+def exit_process(code: int) -> NoReturn:
+    """End the node process with the run's exit code once its teardown is done (bags closed,
+    nodes destroyed, the context shut down), without the interpreter's finalization: Fast DDS's
+    static destructors can hang at process exit (eProsima/Fast-DDS#1921, ros2/rmw_fastrtps#761),
+    with SIGINT and SIGTERM ignored by then, so a node that had finished its run was SIGKILLed by
+    `launch` after its grace periods (exit -9; seen once in a whole suite)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def run(args: list[str] | None = None) -> int:
+    """The node(s) of ``tractor_sim_node``'s command line, run to the end; the exit code."""
     argv = list(sys.argv if args is None else args)
     end = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
     names = [a for a in argv[1:end] if not a.startswith("-")]
@@ -327,4 +345,4 @@ def main(args: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)
-    sys.exit(main())
+    main()
