@@ -16,6 +16,7 @@ Exit codes: 0 done, 1 the run failed (the message names who), 2 bad parameters (
 
 from __future__ import annotations
 
+import faulthandler
 import json
 import os
 import re
@@ -33,7 +34,13 @@ SERVICE_ROLES = ("conductor", "recorder")
 EXECUTABLE = "tractor_sim_node"
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
-TEARDOWN_LIMIT_S = 3.0          # destroying the nodes after the run: more is a middleware hang
+ACK_LIMIT_S = 1.0               # the last states and statuses reaching their readers, all writers together
+TEARDOWN_LIMIT_S = 3.0          # acks + destroying the nodes after the run: more is a middleware hang
+#: When a teardown that holds the GIL is still running, its stack goes to stderr: ``launch`` (and
+#: the test harness) sends SIGINT when the conductor exits, SIGTERM 5 s later, SIGKILL 5 s after that.
+TEARDOWN_DUMP_S = 6.0
+#: What that stack shows (the last node's ``destroy_node`` deleting the DDS participant).
+TEARDOWN_HANG_MARK = "Timeout (0:00:06)!"
 
 USAGE = """usage: {prog} [ROLE ...] --ros-args -r __node:=ROLE [--params-file FILE.yaml] [-p NAME:=VALUE ...]
 
@@ -158,25 +165,34 @@ def _close(actors, nodes, prog: str, code: int) -> int:
             except Exception as exc:
                 print(f"{prog}: error: closing the bag: {one_line(exc)}", file=sys.stderr)
                 code = max(code, EXIT_FAILED)
-    from rclpy.duration import Duration
-    for a in actors:
-        # the last states and the status reach their readers first: destroying a node whose
-        # reliable writers still hold unacknowledged samples can block inside Fast DDS
-        for pub in (getattr(a, "state_pub", None), getattr(a, "status_pub", None)):
-            if pub is not None:
-                try:
-                    pub.wait_for_all_acked(Duration(seconds=1.0))
-                except Exception:
-                    pass
-    # and should the middleware's teardown still hang, the run's outcome is known: exit with it
-    # (a hang there blocks Python's signal handlers too, so `launch`'s SIGINT could not end it)
+    # From here on only the middleware works. Two guards, because the run's outcome is known:
+    # * a hang that releases the GIL: the Python watchdog exits with the run's code;
+    # * a hang that holds it (measured 2026-12-22 under load, about once in 30 launches of nine
+    #   processes: the last node's destroy_node -> rmw's destroy_participant waits in Fast DDS
+    #   2.14's DomainParticipant::set_listener for a discovery callback of another thread) cannot
+    #   be ended from Python with a chosen code; faulthandler's own C thread then writes every
+    #   thread's stack to stderr, so the node's log names where it hung before launch's SIGKILL.
+    faulthandler.dump_traceback_later(TEARDOWN_DUMP_S, exit=False)
     watchdog = threading.Timer(TEARDOWN_LIMIT_S, _exit_after_hung_teardown, (prog, code))
     watchdog.daemon = True
     watchdog.start()
+    from rclpy.duration import Duration
+    acked_by = time.monotonic() + ACK_LIMIT_S
+    for a in actors:
+        # the last states and the status reach their readers first: destroying a node whose
+        # reliable writers still hold unacknowledged samples can block inside Fast DDS. One
+        # limit for all writers: a composed process has two per node.
+        for pub in (getattr(a, "state_pub", None), getattr(a, "status_pub", None)):
+            if pub is not None:
+                try:
+                    pub.wait_for_all_acked(Duration(seconds=max(0.0, acked_by - time.monotonic())))
+                except Exception:
+                    pass
     for node in nodes:
         node.destroy_node()
     rclpy.try_shutdown()
     watchdog.cancel()
+    faulthandler.cancel_dump_traceback_later()
     return code
 
 
