@@ -346,6 +346,17 @@ def run(description: Description, env: dict, cwd: str, timeout_s: float = 180.0,
     return LaunchOutcome({n: p.returncode for n, p in procs.items()}, stderr, [p.pid for p in procs.values()])
 
 
+def finished_then_hung_in_the_middleware(stderr: str) -> bool:
+    """A node's log shows it completed its run and then hung deleting its DDS participant: its
+    "stopped ... (exit code 0)" line, then the stack faulthandler writes once the teardown has
+    held the GIL for TEARDOWN_DUMP_S, inside rclpy's destroy_node. That is the upstream hang the
+    node cannot end with its own code (tractor_sim_ros/nodes/executables.py, _close;
+    test_node_teardown.py makes that hang on purpose). Any other non-zero exit fails a test."""
+    from tractor_sim_ros.nodes.executables import TEARDOWN_HANG_MARK
+    finished = re.search(r"stopped after \d+ ticks \(exit code 0\)", stderr)
+    return bool(finished) and TEARDOWN_HANG_MARK in stderr[finished.end():] and "in destroy_node" in stderr
+
+
 def run_with_launch(path: str, arguments: dict, env: dict, timeout_s: float = 180.0) -> int:
     """The same launch file through the real ``launch`` package (a ROS workspace)."""
     code = ("import sys; from launch import LaunchDescription, LaunchService; "

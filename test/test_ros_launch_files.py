@@ -8,7 +8,6 @@ runs go through it."""
 
 import json
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -39,7 +38,7 @@ def _ros2_launch(prefix, tmp_path, launch_file, arguments, extra=()):
     description = launch_harness.describe(path, arguments, env, str(tmp_path))
     outcome = launch_harness.run(description, env, str(tmp_path), extra=extra)
     hung = {name for name, code in outcome.codes.items()
-            if code == -signal.SIGKILL and _finished_then_hung_in_the_middleware(outcome.stderr.get(name, ""))}
+            if code == -signal.SIGKILL and launch_harness.finished_then_hung_in_the_middleware(outcome.stderr.get(name, ""))}
     for name in sorted(hung):
         warnings.warn(f"{name}: finished its run, then its DDS participant's deletion hung (Fast DDS 2.14, "
                       "the stack in its log) and launch SIGKILLed it")
@@ -47,17 +46,6 @@ def _ros2_launch(prefix, tmp_path, launch_file, arguments, extra=()):
     for pid in outcome.pids:                        # nothing outlives the launch
         assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z"
     return outcome.codes
-
-
-def _finished_then_hung_in_the_middleware(stderr: str) -> bool:
-    """A node's log shows it completed its run and then hung deleting its DDS participant: its
-    "stopped ... (exit code 0)" line, then the stack faulthandler writes once the teardown has
-    held the GIL for TEARDOWN_DUMP_S, inside rclpy's destroy_node. That is the upstream hang the
-    node cannot end with its own code (tractor_sim_ros/nodes/executables.py, _close); any other
-    non-zero exit fails the test."""
-    from tractor_sim_ros.nodes.executables import TEARDOWN_HANG_MARK
-    finished = re.search(r"stopped after \d+ ticks \(exit code 0\)", stderr)
-    return bool(finished) and TEARDOWN_HANG_MARK in stderr[finished.end():] and "in destroy_node" in stderr
 
 
 def _tractor_sim_launch(prefix, tmp_path, scenario, *options):
@@ -147,8 +135,8 @@ def test_only_a_finished_node_hung_in_its_participants_deletion_may_be_sigkilled
     stopped = "[INFO] [1.0] [tractor.body]: stopped after 300 ticks (exit code 0)\n"
     stack = (f"{TEARDOWN_HANG_MARK}\nThread 0x7f (most recent call first):\n"
              '  File "rclpy/node.py", line 1965 in destroy_node\n  File "executables.py", line 188 in _close\n')
-    assert _finished_then_hung_in_the_middleware(stopped + stack)
-    assert not _finished_then_hung_in_the_middleware(stopped)                       # killed without the stack
-    assert not _finished_then_hung_in_the_middleware(stack + stopped)               # the stack before the end
-    assert not _finished_then_hung_in_the_middleware(stopped.replace("code 0", "code 1") + stack)   # a failed run
-    assert not _finished_then_hung_in_the_middleware(stopped + stack.replace("destroy_node", "step"))  # hung elsewhere
+    assert launch_harness.finished_then_hung_in_the_middleware(stopped + stack)
+    assert not launch_harness.finished_then_hung_in_the_middleware(stopped)                       # killed without the stack
+    assert not launch_harness.finished_then_hung_in_the_middleware(stack + stopped)               # the stack before the end
+    assert not launch_harness.finished_then_hung_in_the_middleware(stopped.replace("code 0", "code 1") + stack)   # a failed run
+    assert not launch_harness.finished_then_hung_in_the_middleware(stopped + stack.replace("destroy_node", "step"))  # hung elsewhere

@@ -1,0 +1,76 @@
+"""The node executable's teardown guards (tractor_sim_ros/nodes/executables.py, ``_close``), with
+the middleware's hang made on purpose: a composed run of every node whose first ``destroy_node``
+blocks, once releasing the GIL (the Python watchdog ends the process with the run's code) and
+once holding it (only faulthandler's C thread can act: it writes every thread's stack). The hang
+stands in for Fast DDS 2.14.5's, caught with gdb on 2026-12-22 in a launch of nine processes."""
+
+import os
+import re
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+import launch_harness
+from conftest import CONFIG, ROOT
+from tractor_sim_ros.nodes.executables import TEARDOWN_DUMP_S, TEARDOWN_HANG_MARK, TEARDOWN_LIMIT_S
+
+pytestmark = pytest.mark.ros
+
+ROLES = ["conductor", "engine", "tcu", "cvt", "body", "tyre_soil", "load"]
+
+#: Run as ``python -c``: the first destroy_node of the process blocks for SECONDS, through a
+#: ctypes.PyDLL call (which keeps the GIL) or time.sleep (which releases it), then the run's
+#: executable goes on as installed.
+HANG = """
+import ctypes, sys, time
+import rclpy.node
+from tractor_sim_ros.nodes.executables import main
+original = rclpy.node.Node.destroy_node
+done = []
+def destroy_node(self):
+    if not done:
+        done.append(1)
+        if {holds_gil}:
+            ctypes.PyDLL(None).sleep({seconds})
+        else:
+            time.sleep({seconds})
+    return original(self)
+rclpy.node.Node.destroy_node = destroy_node
+main(["tractor_sim_node"] + sys.argv[1:])
+"""
+
+
+def _run(tmp_path, holds_gil: bool, seconds: int) -> subprocess.CompletedProcess:
+    with open(os.path.join(CONFIG, "ros", "tractor_nodes.yaml")) as fh:
+        params = yaml.safe_load(fh)
+    params["/**"]["ros__parameters"]["duration_s"] = 0.5
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(params))
+    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    code = HANG.format(holds_gil=holds_gil, seconds=seconds)
+    return subprocess.run([sys.executable, "-c", code, *ROLES, "--ros-args", "-r", "__ns:=/tractor",
+                           "--params-file", str(path)], cwd=ROOT, env=env, capture_output=True, text=True,
+                          timeout=180)
+
+
+def test_a_hang_that_releases_the_gil_ends_with_the_runs_code(tmp_path):
+    """destroy_node blocks for 10 minutes: the watchdog exits after TEARDOWN_LIMIT_S with code 0."""
+    p = _run(tmp_path, holds_gil=False, seconds=600)
+    assert p.returncode == 0, p.stderr
+    assert re.search(r"stopped after 50 ticks \(exit code 0\)", p.stderr), p.stderr
+    assert (f"the middleware's teardown took over {TEARDOWN_LIMIT_S:g} s; exiting with the run's code 0"
+            in p.stderr), p.stderr
+    assert TEARDOWN_HANG_MARK not in p.stderr
+
+
+def test_a_hang_that_holds_the_gil_writes_every_threads_stack(tmp_path):
+    """destroy_node holds the GIL for longer than TEARDOWN_DUMP_S: the stack names destroy_node,
+    after the finished run's line (what the launch-file tests then accept of a SIGKILLed node);
+    once the GIL is free again the process ends with the run's code."""
+    assert TEARDOWN_DUMP_S < 9
+    p = _run(tmp_path, holds_gil=True, seconds=9)
+    assert p.returncode == 0, p.stderr
+    assert TEARDOWN_HANG_MARK in p.stderr and "in destroy_node" in p.stderr, p.stderr
+    assert launch_harness.finished_then_hung_in_the_middleware(p.stderr), p.stderr
