@@ -290,7 +290,8 @@ def test_the_tractor_field_is_built_with_the_files_coherence_and_enveloping():
 @pytest.mark.check
 def test_height_and_slope_is_height_and_slope_to_the_bit():
     """The wheel models' one-call look-up gives exactly what height() and slope() give, inside
-    the field, between the tracks, beyond both ends (clamped: slope 0) and on a flat field."""
+    the field, between the tracks, beyond both ends (clamped: slope 0) and on a flat field. On
+    the grid fields height() and slope() are its halves, so their equation tests above test it."""
     from tractor_sim_ros.models.field import FlatField, make_field
     spec = {"profile": "iso8608", "road_class": "C", "seed": 3, "length_m": 200.0, "coherence": "isotropic",
             "contact_length_m": 0.4}

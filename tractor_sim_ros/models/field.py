@@ -280,11 +280,7 @@ class _TwoTrackGrid:
         ``h = h_right + u (h_left - h_right)``, ``u = clamp((y + w/2) / w, 0, 1)`` (w the track
         width); x is clamped to [0, length_m].
         """
-        i, t, u, _ = self._locate(x_m, y_m)
-        left, right = self._left, self._right
-        hl = left[i] + t * (left[i + 1] - left[i])
-        hr = right[i] + t * (right[i + 1] - right[i])
-        return hr + u * (hl - hr)
+        return self.height_and_slope(x_m, y_m)[0]
 
     def slope(self, x_m: float, y_m: float) -> float:
         """dh/dx [m/m] of :meth:`height` at (x_m, y_m) [m]: the grid segment's slope.
@@ -293,17 +289,11 @@ class _TwoTrackGrid:
         :meth:`height` (at a grid node the segment ahead counts); 0 outside [0, length_m],
         where the clamped height is constant.
         """
-        i, _, u, clamped = self._locate(x_m, y_m)
-        if clamped:
-            return 0.0
-        left, right = self._left, self._right
-        sl = left[i + 1] - left[i]
-        sr = right[i + 1] - right[i]
-        return (sr + u * (sl - sr)) * self._inv_dx
+        return self.height_and_slope(x_m, y_m)[1]
 
     def height_and_slope(self, x_m: float, y_m: float) -> tuple[float, float]:
-        """(:meth:`height`, :meth:`slope`) at (x_m, y_m) [m] from one grid look-up, the same
-        arithmetic (the wheel models need both in every sub-step)."""
+        """(:meth:`height`, :meth:`slope`) at (x_m, y_m) [m] from one grid look-up (the wheel
+        models need both in every sub-step); the two methods are its halves."""
         i, t, u, clamped = self._locate(x_m, y_m)
         left, right = self._left, self._right
         l0, l1, r0, r1 = left[i], left[i + 1], right[i], right[i + 1]

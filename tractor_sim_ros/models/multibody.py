@@ -750,10 +750,10 @@ class MultibodyTractor:
         d.ctrl[0] = self.steer_rad
         self.fz, self.deflection, self.vx, self.vy = fz_all, defl_all, vx_all, vy_all
 
-    def _refresh_state(self) -> None:
+    def _refresh_state(self) -> list:
         """The wheel loads, deflections, contact velocities, the heading and the drawbar's pull of
         the current state: what :meth:`_apply_forces` finds, without the forces (the next
-        sub-step computes those first)."""
+        sub-step computes those first); returns the sensor values it read."""
         s = self.data.sensordata.tolist()
         self._heading = self._heading_from(s)
         state = self._wheel_state(s)

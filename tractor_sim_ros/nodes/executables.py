@@ -16,6 +16,7 @@ Exit codes: 0 done, 1 the run failed (the message names who), 2 bad parameters (
 
 from __future__ import annotations
 
+import datetime
 import faulthandler
 import json
 import os
@@ -39,8 +40,8 @@ TEARDOWN_LIMIT_S = 3.0          # acks + destroying the nodes after the run: mor
 #: When a teardown that holds the GIL is still running, its stack goes to stderr: ``launch`` (and
 #: the test harness) sends SIGINT when the conductor exits, SIGTERM 5 s later, SIGKILL 5 s after that.
 TEARDOWN_DUMP_S = 6.0
-#: What that stack shows (the last node's ``destroy_node`` deleting the DDS participant).
-TEARDOWN_HANG_MARK = "Timeout (0:00:06)!"
+#: The first line of that stack, as faulthandler writes it.
+TEARDOWN_HANG_MARK = f"Timeout ({datetime.timedelta(seconds=TEARDOWN_DUMP_S)})!"
 
 USAGE = """usage: {prog} [ROLE ...] --ros-args -r __node:=ROLE [--params-file FILE.yaml] [-p NAME:=VALUE ...]
 
