@@ -1,15 +1,19 @@
 """Benchmark: the full 320 s plough cycle in one process (co-simulation at H = 10 ms) and the
 tightly coupled reference (RK4 at 1 ms; for the 3-D tractor, tractor.reference3d), with the
 co-simulation error against the reference. ``--scenario config/scenarios/plough_3d.yaml`` for 3-D.
+``--breakdown`` times where a macro step goes instead: each component's step, the master's bus
+merge and log, and for the 3-D body its Python sub-step forces and MuJoCo's own stepping.
 
 Prints real-time factor = simulated time / wall time. Run: `make bench` or
 `.venv/bin/python bench/bench_inprocess.py [--repeat N] [--scenario PATH]`.
 """
 
 import argparse
+import contextlib
 import os
 import platform
 import sys
+import time
 
 import numpy as np
 
@@ -18,6 +22,89 @@ sys.path.insert(0, ROOT)
 
 from tractor_sim_ros.tractor import run_cosimulation, run_reference  # noqa: E402
 from tractor_sim_ros.tractor import load_scenario  # noqa: E402
+from tractor_sim_ros.cosim.params import parse_set_options  # noqa: E402
+
+
+@contextlib.contextmanager
+def timed(cls, method: str, totals: dict, key: str, instances: dict | None = None, when=None):
+    """Wrap ``cls.method`` for the block: its wall time [s] summed into ``totals[key]`` (and the
+    last instance that ran it in ``instances[key]``), for the calls where ``when(self)`` holds
+    (all without it). The wrapper costs about 0.1 us per call."""
+    original = getattr(cls, method)
+    clock = time.perf_counter
+    totals.setdefault(key, 0.0)
+
+    def wrapper(self, *args, **kwargs):
+        began = clock()
+        try:
+            return original(self, *args, **kwargs)
+        finally:
+            if when is None or when(self):
+                totals[key] += clock() - began
+            if instances is not None:
+                instances[key] = self
+
+    setattr(cls, method, wrapper)
+    try:
+        yield
+    finally:
+        setattr(cls, method, original)
+
+
+def mujoco_stepping_us(tractor, macro_steps: int = 1000) -> float:
+    """MuJoCo's own cost of a macro step [us]: the body's sub-steps (``mj_step2`` + ``mj_step1``
+    each, as MultibodyTractor.advance runs them) on a copy of its final state, forces held."""
+    import mujoco
+    m = tractor.model
+    d = mujoco.MjData(m)
+    mujoco.mj_copyData(d, m, tractor.data)
+    n = max(1, int(round(0.01 / tractor.substep_s)))
+    began = time.perf_counter()
+    for _ in range(macro_steps):
+        for _ in range(n):
+            mujoco.mj_step2(m, d)
+            mujoco.mj_step1(m, d)
+    return (time.perf_counter() - began) / macro_steps * 1e6
+
+
+def breakdown(scenario) -> None:
+    """Print where a macro step goes [us per macro step]: each component's ``step``, the rest
+    of the master loop (bus merge, log), and for a 3-D body its Python sub-step forces and
+    MuJoCo's stepping alone; with what the run's real-time factor would be without each piece."""
+    totals: dict[str, float] = {}
+    instances: dict[str, object] = {}
+    with contextlib.ExitStack() as stack:
+        for e in scenario.entries:
+            stack.enter_context(timed(e.cls, "step", totals, e.name, instances))
+        try:
+            from tractor_sim_ros.models.multibody import MultibodyTractor
+            # the run's sub-steps, not the settling at the start (outside every step)
+            stack.enter_context(timed(MultibodyTractor, "_apply_forces", totals, "python_forces",
+                                      when=lambda body: not body._settling))
+        except ImportError:                 # no MuJoCo: a 1-D scenario still runs
+            pass
+        co = run_cosimulation(scenario)
+    steps = int(round(scenario.duration_s / scenario.step_s))
+    wall = co.results["wall_s"]
+    per_step = lambda seconds: seconds / steps * 1e6          # noqa: E731
+    components = sum(totals[e.name] for e in scenario.entries)
+    print(f"breakdown over {steps} macro steps: {per_step(wall):.1f} us per step, "
+          f"real-time factor {scenario.duration_s / wall:.1f}x")
+    for e in scenario.entries:
+        print(f"  {e.name:14s} {per_step(totals[e.name]):7.1f} us  {totals[e.name] / wall:5.1%}")
+    print(f"  {'master loop':14s} {per_step(wall - components):7.1f} us  {(wall - components) / wall:5.1%}"
+          "   (bus merge, log, timing wrappers)")
+    tractor = getattr(instances.get("body"), "tractor", None)
+    if totals.get("python_forces") and tractor is not None:
+        forces = per_step(totals["python_forces"])
+        stepping = mujoco_stepping_us(tractor)
+        print(f"  of the body: the Python forces of its sub-steps {forces:.1f} us, "
+              f"MuJoCo's stepping alone {stepping:.1f} us")
+        floor = per_step(wall) - forces
+        rtf = lambda us: scenario.duration_s / (us * steps * 1e-6)    # noqa: E731
+        print(f"  without the Python sub-step forces the step would be {floor:.1f} us ({rtf(floor):.0f}x)")
+        bare = per_step(wall - totals["body"]) + stepping
+        print(f"  with a body that costs only MuJoCo's stepping, {bare:.1f} us ({rtf(bare):.0f}x)")
 
 
 def main() -> None:
@@ -25,11 +112,19 @@ def main() -> None:
     ap.add_argument("--scenario", default=os.path.join(ROOT, "config", "scenarios", "plough_1d.yaml"))
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--no-reference", action="store_true")
+    ap.add_argument("--breakdown", action="store_true", help="time where a macro step goes (one run)")
+    ap.add_argument("--duration", type=float, default=None, help="simulated time [s] (default: the scenario's)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a parameter override, as `tractor-sim run --set` (repeatable), e.g. "
+                         "multibody.substep_s=0.005")
     args = ap.parse_args()
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, overrides=parse_set_options(args.set), duration_s=args.duration)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"{platform.processor() or platform.platform()}")
     print(f"scenario: {scenario.name}, {scenario.duration_s:g} s, H = {scenario.step_s * 1e3:g} ms")
+    if args.breakdown:
+        breakdown(scenario)
+        return
     walls = []
     for _ in range(args.repeat):
         co = run_cosimulation(scenario)
