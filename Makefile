@@ -38,6 +38,7 @@ bench: venv
 	$(PY) bench/bench_inprocess.py
 	$(PY) bench/bench_lockstep.py
 	$(PY) bench/bench_inprocess.py --scenario config/scenarios/plough_3d.yaml
+	$(PY) bench/bench_inprocess.py --scenario config/scenarios/plough_3d.yaml --breakdown
 	$(PY) bench/bench_lockstep.py --scenario config/scenarios/plough_3d.yaml
 
 clean:
