@@ -22,6 +22,7 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
 
   <!-- not in rosdep: rosbags and mujoco come from PyPI (README, "In a ROS workspace") -->
   <test_depend>python3-pytest</test_depend>

@@ -43,7 +43,7 @@ setup(
     packages=find_packages(exclude=["test", "bench"]),
     data_files=data_files(),
     python_requires=">=3.10",
-    install_requires=["numpy>=1.24", "scipy>=1.10", "pyyaml>=6", "matplotlib>=3.6", "rosbags>=0.10", "mujoco>=3.1", "mcap>=1.2"],
+    install_requires=["numpy>=1.24", "scipy>=1.10", "pyyaml>=6", "matplotlib>=3.6", "rosbags>=0.10", "mujoco>=3.1", "numba>=0.59", "mcap>=1.2"],
     extras_require={
         "ros": ["ros-jazzy-rclpy", "ros-jazzy-common-interfaces", "ros-jazzy-rosgraph-msgs",
                 "ros-jazzy-rmw-fastrtps-cpp"],

@@ -23,7 +23,7 @@ MUTATIONS = [
     ("tyre vertical stiffness +3 %", "tractor_sim_ros/models/multibody.py",
      'self.k_list = [lay.tyre[AXLE_OF[w]]["vertical_stiffness_n_per_m"] for w in WHEELS]',
      'self.k_list = [1.03 * lay.tyre[AXLE_OF[w]]["vertical_stiffness_n_per_m"] for w in WHEELS]', ["test/test_modal.py"]),
-    ("rear damper digressive slope ignored", "tractor_sim_ros/models/multibody.py",
+    ("rear damper digressive slope ignored", "tractor_sim_ros/models/multibody_forces.py",
      "knee + ratio * (a - knee)", "knee + (a - knee)", ["test/test_multibody.py::test_rear_cabin_damper_is_digressive_and_stiffens_towards_its_stops"]),
     ("Dugoff (1 - |i|) dropped from F_y", "tractor_sim_ros/models/tyre3d.py",
      "-c_alpha * tan_alpha / (1.0 - a) * shape", "-c_alpha * tan_alpha * shape", ["test/test_multibody.py::test_dugoff_standard_form_below_saturation_is_linear_in_the_slips_over_one_minus_slip"]),

@@ -7,7 +7,7 @@ every test that kills nodes or checks for orphans and stale shared-memory files 
 never see another test's dying processes), ``ros`` the rest. ``check`` — the quick tier
 (``make check``): every layer touched in under two minutes.
 
-mujoco, rclpy and dask are dependencies (``pip install .[ros,test]``): a missing one fails the
+mujoco, numba, rclpy and dask are dependencies (``pip install .[ros,test]``): a missing one fails the
 session at once with what to install, never a silent skip.
 """
 
@@ -61,7 +61,7 @@ SCENARIOS = os.path.join(CONFIG, "scenarios")
 if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
 
-REQUIRED = {"mujoco": "mujoco", "rclpy": "ros-jazzy-rclpy (the [ros] extra)", "distributed": "dask[distributed]"}
+REQUIRED = {"mujoco": "mujoco", "numba": "numba", "rclpy": "ros-jazzy-rclpy (the [ros] extra)", "distributed": "dask[distributed]"}
 
 
 def pytest_configure(config):

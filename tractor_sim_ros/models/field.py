@@ -11,9 +11,9 @@ field frame (x along the direction of travel, y to the left, z up):
 * :class:`EnvelopedField`: what a tyre with a contact patch of length L "sees" on a gridded
   field: the profile averaged over the patch (:func:`moving_average_envelope`).
 
-:func:`make_field` builds any of them from a parameter entry. No class imports ROS; all are
-called in the physics hot path (4 wheels per 2 ms sub-step), so the per-call work is a few
-scalar operations on Python lists.
+:func:`make_field` builds any of them from a parameter entry. No class imports ROS. The
+gridded fields' look-up (:func:`grid_height_and_slope`) is compiled (numba): the 3-D body calls
+it from its compiled sub-step forces (models.multibody_forces), 4 wheels per 2.5 ms sub-step.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from typing import Any, Protocol
 import numpy as np
 import scipy.fft
 import scipy.special
+from numba import njit
 
 
 #: ISO 8608 reference spatial frequency n0 [cycles/m].
@@ -236,6 +237,8 @@ class _TwoTrackGrid:
         self._inv_dx = 1.0 / self.spacing_m
         self._y_right = -0.5 * self.track_width_m
         self._inv_track = 1.0 / self.track_width_m
+        self._left_m = np.asarray(self._left, dtype=float)
+        self._right_m = np.asarray(self._right, dtype=float)
 
     # ------------------------------------------------------------------ grid access
     @property
@@ -254,56 +257,61 @@ class _TwoTrackGrid:
         return np.asarray(self._right)
 
     # ------------------------------------------------------------------ hot path
-    def _locate(self, x_m: float, y_m: float) -> tuple[int, float, float, bool]:
-        # Segment index i, position t in [0, 1] along it, weight u of the left track, and
-        # whether x was clamped (outside the field the surface is flat: slope 0).
-        s = x_m * self._inv_dx
-        clamped = False
-        if x_m < 0.0:
-            s, clamped = 0.0, True
-        elif x_m > self.length_m:
-            s, clamped = self.length_m * self._inv_dx, True
-        i = math.floor(s)
-        if i > self._n_points - 2:
-            i = self._n_points - 2
-        u = (y_m - self._y_right) * self._inv_track
-        if u < 0.0:
-            u = 0.0
-        elif u > 1.0:
-            u = 1.0
-        return i, s - i, u, clamped
+    def grid_lookup(self) -> tuple[np.ndarray, np.ndarray, float, float, float, float]:
+        """The arguments of :func:`grid_height_and_slope` after x and y: the left and right
+        track heights [m] (arrays), 1/spacing [1/m], the right track's y [m], 1/track width
+        [1/m] and the length [m]."""
+        return self._left_m, self._right_m, self._inv_dx, self._y_right, self._inv_track, self.length_m
 
     def height(self, x_m: float, y_m: float) -> float:
-        """Surface height [m] at (x_m, y_m) [m], bilinear in the grid and between the tracks.
-
-        ``h_track = h_j + t (h_{j+1} - h_j)`` with ``j = floor(x/dx)``, ``t = x/dx - j``, then
-        ``h = h_right + u (h_left - h_right)``, ``u = clamp((y + w/2) / w, 0, 1)`` (w the track
-        width); x is clamped to [0, length_m].
-        """
+        """Surface height [m] at (x_m, y_m) [m], bilinear in the grid and between the tracks
+        (:func:`grid_height_and_slope`)."""
         return self.height_and_slope(x_m, y_m)[0]
 
     def slope(self, x_m: float, y_m: float) -> float:
-        """dh/dx [m/m] of :meth:`height` at (x_m, y_m) [m]: the grid segment's slope.
-
-        ``dh/dx = (1-u) (r_{j+1} - r_j)/dx + u (l_{j+1} - l_j)/dx`` with j, u as in
-        :meth:`height` (at a grid node the segment ahead counts); 0 outside [0, length_m],
-        where the clamped height is constant.
-        """
+        """dh/dx [m/m] of :meth:`height` at (x_m, y_m) [m]: the grid segment's slope; 0 outside
+        [0, length_m], where the clamped height is constant (:func:`grid_height_and_slope`)."""
         return self.height_and_slope(x_m, y_m)[1]
 
     def height_and_slope(self, x_m: float, y_m: float) -> tuple[float, float]:
-        """(:meth:`height`, :meth:`slope`) at (x_m, y_m) [m] from one grid look-up (the wheel
-        models need both in every sub-step); the two methods are its halves."""
-        i, t, u, clamped = self._locate(x_m, y_m)
-        left, right = self._left, self._right
-        l0, l1, r0, r1 = left[i], left[i + 1], right[i], right[i + 1]
-        hl = l0 + t * (l1 - l0)
-        hr = r0 + t * (r1 - r0)
-        if clamped:
-            return hr + u * (hl - hr), 0.0
-        sl = l1 - l0
-        sr = r1 - r0
-        return hr + u * (hl - hr), (sr + u * (sl - sr)) * self._inv_dx
+        """(:meth:`height`, :meth:`slope`) at (x_m, y_m) [m] from one grid look-up."""
+        return grid_height_and_slope(float(x_m), float(y_m), *self.grid_lookup())
+
+
+@njit(cache=True)
+def grid_height_and_slope(x_m, y_m, left, right, inv_dx, y_right, inv_track, length_m):
+    """(height [m], dh/dx [m/m]) of a gridded two-track field at (x_m, y_m) [m].
+
+    On a track ``h = h_j + t (h_{j+1} - h_j)`` with ``j = floor(x/dx)``, ``t = x/dx - j``; between
+    the tracks ``h = h_right + u (h_left - h_right)``, ``u = clamp((y - y_right) / w, 0, 1)`` (w
+    the track width); x clamped to [0, length_m]. The slope is the segment's,
+    ``dh/dx = ((1-u) (r_{j+1} - r_j) + u (l_{j+1} - l_j)) / dx`` (at a grid node the segment
+    ahead counts), and 0 where x was clamped. ``left``/``right``: the track heights [m] on
+    ``x_j = j dx`` (:meth:`_TwoTrackGrid.grid_lookup` gives every argument after x and y).
+    """
+    s = x_m * inv_dx
+    clamped = False
+    if x_m < 0.0:
+        s, clamped = 0.0, True
+    elif x_m > length_m:
+        s, clamped = length_m * inv_dx, True
+    i = math.floor(s)
+    if i > left.size - 2:
+        i = left.size - 2
+    t = s - i
+    u = (y_m - y_right) * inv_track
+    if u < 0.0:
+        u = 0.0
+    elif u > 1.0:
+        u = 1.0
+    l0, l1, r0, r1 = left[i], left[i + 1], right[i], right[i + 1]
+    hl = l0 + t * (l1 - l0)
+    hr = r0 + t * (r1 - r0)
+    if clamped:
+        return hr + u * (hl - hr), 0.0
+    sl = l1 - l0
+    sr = r1 - r0
+    return hr + u * (hl - hr), (sr + u * (sl - sr)) * inv_dx
 
 
 class Iso8608Field(_TwoTrackGrid):

@@ -16,7 +16,7 @@ Bodies and joints (x forward, y left, z up; the origin on the ground under the r
   (parallel steering) and the steering actuator a position servo on the left kingpin, following
   the steer angle;
 * ``cabin`` — slides along x, y, z and hinges about x (roll) and y (pitch) relative to the
-  driveline; its mounts act as forces (:meth:`MultibodyTractor._cabin_forces`): front rubber
+  driveline; its mounts act as forces (models.multibody_forces.cabin_forces): front rubber
   bushings (stiffness and damping along x, y and z, no torsional stiffness), rear spring-damper
   units (a vertical spring with a damper whose damping depends on the relative position and
   velocity; a tie rod and a Panhard rod with their stiffness and damping along x and y), an
@@ -46,7 +46,8 @@ terms of the 3-D body.
 
 Integration: MuJoCo's implicit-in-velocity Euler (``implicitfast``) at ``substep_s``, split
 into ``mj_step1``/``mj_step2`` so the tyre and mount forces of each sub-step are computed at
-that sub-step's positions and velocities.
+that sub-step's positions and velocities. Those forces are compiled code
+(models.multibody_forces, numba): they run 4 times a macro step.
 """
 
 from __future__ import annotations
@@ -56,6 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import multibody_forces as kernels
 from .body import static_axle_height
 from .field import FlatField
 
@@ -470,6 +472,17 @@ class MultibodyTractor:
         # the joints MuJoCo damps (front axle heave and roll, kingpins): dissipation c qd^2 [W]
         self._damped_dofs = [(i, float(c)) for i, c in enumerate(m.dof_damping) if c > 0.0]
         self._settling = False
+        self._still_ground = False      # settling on a rough field: the ground the wheels start on
+        self._joints_w = 0.0
+        self._tables = kernels.ForceTables(
+            sensors=(self.s_pos.start, self.s_vel.start, self.s_xaxis.start), cabin=(self._cabin_q0, self._cabin_v0),
+            hitch_body=int(self.hitch_body), wheel_bodies=self._wheel_ids, radius=self.radius_list, k=self.k_list,
+            c=self.c_list, cos_beta=self._cos_beta, sin_beta=self._sin_beta, preload=self._gen_preload.tolist(),
+            rear_damper=self.rear_damper, gen_k=self._gen_k, gen_c=self._gen_c, rear_j=self._rear_J,
+            damped_dofs=self._damped_dofs, field=field)
+        d = self.data
+        # MuJoCo's arrays, fetched once (they are views of buffers that live as long as ``data``)
+        self._arrays = (d.sensordata, d.qpos, d.qvel, d.xfrc_applied, d.qfrc_applied)
         mujoco.mj_forward(m, self.data)
 
     def set_towed_mass(self, mass_kg: float) -> None:
@@ -511,14 +524,8 @@ class MultibodyTractor:
         for k, delta in zip(self.k_list, self.deflection):
             if delta > 0.0:
                 tyres += 0.5 * k * delta * delta
-        q = d.qpos[self._cabin_q0:self._cabin_q0 + 5].tolist()
-        pre = self._gen_preload_list
-        cabin = 0.0
-        for i, row in enumerate(self._gen_k_rows):
-            spring = 0.0
-            for j, v in row:
-                spring += v * q[j]
-            cabin += (0.5 * spring - pre[i]) * q[i]
+        t = self._tables
+        cabin = kernels.cabin_potential(self._arrays[1], t.I, t.P, t.gen_k)
         return springs + height + tyres + cabin
 
     def towed_kinetic_energy(self) -> float:
@@ -579,55 +586,11 @@ class MultibodyTractor:
         self._gen_c = J.T @ (self.cabin_c_lin[:, None] * J)
         self._rear_J = J[self.rear_z_rows]
         self._gen_preload = self.cabin_preload
-        self._gen_k_list, self._gen_c_list = self._gen_k.tolist(), self._gen_c.tolist()
-        self._rear_J_list, self._gen_preload_list = self._rear_J.tolist(), self._gen_preload.tolist()
-        # the same, row by row without their zeros (the symmetric layout leaves 11 of the 25):
-        # the sums skip only exact zeros, in the same order, so they are the full ones to the bit
-        sparse = lambda rows: [[(j, v) for j, v in enumerate(row) if v != 0.0] for row in rows]   # noqa: E731
-        self._gen_k_rows, self._gen_c_rows = sparse(self._gen_k_list), sparse(self._gen_c_list)
-        self._rear_J_rows = sparse(self._rear_J_list)
 
     def rear_damper_force(self, dz: float, vz: float) -> float:
-        """Rear cabin damper force [N] (against vz) at stroke dz [m] from mid stroke and relative
-        velocity vz [m/s]: damping ``c(dz) = c0 (1 + g_p dz^2)`` rising with the stroke (end-stop
-        effect), linear in velocity up to the knee ``v_k`` and digressive above (slope ``r c(dz)``):
-        ``F = -c(dz) s(vz)`` with ``s = v`` for ``|v| <= v_k``, ``sign(v) (v_k + r (|v| - v_k))`` above."""
-        c0, gain, knee, ratio = self.rear_damper
-        a = abs(vz)
-        s = vz if a <= knee else math.copysign(knee + ratio * (a - knee), vz)
-        return -c0 * (1.0 + gain * dz * dz) * s
-
-    def _cabin_forces(self) -> list:
-        """The cabin mounts' generalised forces on (x, y, z, roll, pitch) at the current state,
-        ``p - K q - C qd`` of the linear mounts (``J^T K J``, ``J^T C J``, precomputed) plus the
-        rear dampers' nonlinear force through their rows of J; sets ``_cabin_damping_w``, the
-        dampers' power ``qd^T C qd - sum F v`` [W]. Pure Python over the non-zero entries."""
-        d = self.data
-        q = d.qpos[self._cabin_q0:self._cabin_q0 + 5].tolist()
-        qd = d.qvel[self._cabin_v0:self._cabin_v0 + 5].tolist()
-        pre = self._gen_preload_list
-        gen = [0.0] * 5
-        damped = 0.0
-        for i, (k_row, c_row) in enumerate(zip(self._gen_k_rows, self._gen_c_rows)):
-            spring = 0.0
-            for j, v in k_row:
-                spring += v * q[j]
-            damping = 0.0
-            for j, v in c_row:
-                damping += v * qd[j]
-            gen[i] = pre[i] - spring - damping
-            damped += damping * qd[i]
-        for row in self._rear_J_rows:
-            stroke = rate = 0.0
-            for j, v in row:
-                stroke += v * q[j]
-                rate += v * qd[j]
-            f = self.rear_damper_force(stroke, rate)
-            damped -= f * rate
-            for j, v in row:
-                gen[j] += v * f
-        self._cabin_damping_w = damped
-        return gen
+        """Rear cabin damper force [N] at stroke dz [m] and relative velocity vz [m/s]
+        (models.multibody_forces.rear_damper_force with this cabin's damper)."""
+        return kernels.rear_damper_force(dz, vz, *self.rear_damper)
 
     # ------------------------------------------------------------------ sensors
     def _sensor_slices(self) -> None:
@@ -656,99 +619,87 @@ class MultibodyTractor:
         head = xa[:, :2] / np.hypot(xa[:, 0], xa[:, 1])[:, None]
         return pos, vel, head, s[self.s_yaxis].reshape(4, 3)
 
-    def _heading_from(self, s: list) -> tuple[float, float]:
-        k = self.s_cquat.start
+    def _heading_from(self, s: list, k: int | None = None) -> tuple[float, float]:
+        """The chassis heading (hx, hy), a unit vector in the ground plane, from its quaternion
+        at ``s[k:k + 4]`` (the sensors' by default). Python: CPython's math.hypot is not the C
+        library's (models.multibody_forces)."""
+        k = self.s_cquat.start if k is None else k
         w, x, y, z = s[k], s[k + 1], s[k + 2], s[k + 3]
         hx, hy = 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z)
         n = math.hypot(hx, hy)
         return hx / n, hy / n
 
     # ------------------------------------------------------------------ forces of one sub-step
-    def _wheel_state(self, s: list):
-        """Per wheel, from the sensors ``s``: normal load Fz (the tyre spring-damper on the
-        deflection over the field), deflection, contact velocity along/across the heading,
-        heading (hx, hy), centre height over the ground (lists of 4)."""
-        surface = self._surface
-        p0, v0, x0 = self.s_pos.start, self.s_vel.start, self.s_xaxis.start
-        radius, k_tyre, c_tyre = self.radius_list, self.k_list, self.c_list
-        fz_all, defl_all, vx_all, vy_all = [0.0] * 4, [0.0] * 4, [0.0] * 4, [0.0] * 4
-        hx_all, hy_all, h_all = [0.0] * 4, [0.0] * 4, [0.0] * 4
-        damped = 0.0                    # the tyre dampers' power c w^2 [W]
-        lifted = 0.0                    # the ground's power on the tyres Fz dh/dt [W]
-        for i in range(4):
-            j = 3 * i
-            px, py, pz = s[p0 + j], s[p0 + j + 1], s[p0 + j + 2]
-            ux, uy, uz = s[v0 + j], s[v0 + j + 1], s[v0 + j + 2]
-            hx, hy = s[x0 + j], s[x0 + j + 1]
-            n = math.sqrt(hx * hx + hy * hy)
-            hx, hy = hx / n, hy / n
-            ground, ground_slope = surface(px, py)
-            height = pz - ground
-            deflection = radius[i] - height
-            fz = 0.0
-            if deflection > 0.0:
-                rise = ground_slope * ux                     # the ground's rise under the wheel dh/dt
-                rate = uz - rise                             # -d(deflection)/dt
-                fz = k_tyre[i] * deflection - c_tyre[i] * rate
-                if fz > 0.0:
-                    damped += c_tyre[i] * rate * rate
-                    lifted += fz * rise
-                else:
-                    fz = 0.0
-            fz_all[i], defl_all[i], h_all[i], hx_all[i], hy_all[i] = fz, deflection, height, hx, hy
-            vx_all[i], vy_all[i] = ux * hx + uy * hy, -ux * hy + uy * hx
-        self._tyre_damping_w, self._ground_w = damped, lifted
-        return fz_all, defl_all, vx_all, vy_all, hx_all, hy_all, h_all
+    def _ground_inputs(self) -> tuple[float, float, bool]:
+        """What the kernels need of the ground beyond the field's tables: the shift and the
+        still-ground flag while settling (the ground under each wheel taken where it will be at
+        t0), and for a field of the Field protocol alone its heights and slopes under the
+        wheels, evaluated here in Python (into the tables' ``given``)."""
+        t = self._tables
+        if t.surface_kind == kernels.SURFACE_GIVEN:
+            s = self._arrays[0].tolist()
+            p0 = self.s_pos.start
+            for i in range(4):
+                t.given[i], t.given[4 + i] = self._surface(s[p0 + 3 * i], s[p0 + 3 * i + 1])
+        if self._still_ground:
+            q = self._arrays[1]
+            return float(q[0]), float(q[1]), True
+        return 0.0, 0.0, False
+
+    def _wheel_state(self):
+        """Per wheel (lists of 4) at the current state: normal load Fz (the tyre spring-damper on
+        the deflection over the field), deflection, contact velocity along/across the heading,
+        heading (hx, hy), centre height over the ground (models.multibody_forces.wheel_states)."""
+        t = self._tables
+        shift_x, shift_y, still = self._ground_inputs()
+        kernels.wheel_states(self._arrays[0], t.I, t.P, t.left, t.right, t.given, shift_x, shift_y, still, t.out)
+        return self._unpack(t.out.tolist())
+
+    def _unpack(self, o: list):
+        self._tyre_damping_w, self._ground_w = o[kernels.O_TYRE_W], o[kernels.O_GROUND_W]
+        return o[0:4], o[4:8], o[8:12], o[12:16], o[16:20], o[20:24], o[24:28]
 
     def wheel_state(self) -> tuple[list, list, list, list]:
         """(Fz [N], deflection [m], vx [m/s], vy [m/s]) per wheel at the current state."""
-        return self._wheel_state(self.data.sensordata.tolist())[:4]
+        return self._wheel_state()[:4]
 
-    def _apply_forces(self) -> None:
-        """The forces of one sub-step at the current positions and velocities (module doc):
-        tyre vertical spring-dampers, the tyre node's expanded forces at the contact points,
-        the pull, the cabin mounts, the steering command. Scalar code: the per-sub-step cost is
-        what limits the real-time factor (numpy calls on 4-element arrays cost more than the
-        arithmetic)."""
-        d = self.data
-        s = d.sensordata.tolist()
+    def force_table(self) -> np.ndarray:
+        """The tyre node's expansions (``self.forces``) as the kernels' table (11, 4)."""
         f = self.forces
-        fx_op, fy_op, dfx_dv, dfx_dw, dfx_dfz = f.fx, f.fy, f.dfx_dv, f.dfx_dw, f.dfx_dfz
-        dfy_dvy, dfy_dfz, vx_op, vy_op, fz_op, dw = f.dfy_dvy, f.dfy_dfz, f.vx_op, f.vy_op, f.fz_op, f.dw
-        xf = d.xfrc_applied
-        fz_all, defl_all, vx_all, vy_all, hx_all, hy_all, h_all = self._wheel_state(s)
-        for i, body in enumerate(self._wheel_ids):
-            fz, vx, vy, hx, hy, height = fz_all[i], vx_all[i], vy_all[i], hx_all[i], hy_all[i], h_all[i]
-            if fz > 0.0:
-                dfz = fz - fz_op[i]
-                fx = fx_op[i] + dfx_dv[i] * (vx - vx_op[i]) + dfx_dw[i] * dw[i] + dfx_dfz[i] * dfz
-                fy = fy_op[i] + dfy_dvy[i] * (vy - vy_op[i]) + dfy_dfz[i] * dfz
-            else:
-                fx = fy = 0.0
-            gx, gy = fx * hx - fy * hy, fx * hy + fy * hx
-            # applied at the contact point, ``height`` below the centre: torque (0, 0, -height) x F
-            xf[body] = (gx, gy, fz, height * gy, -height * gx, 0.0)
-        # the pull at the rear-ballast CG: F cos(beta) backward along the heading, F sin(beta) down
-        hd = self._heading_from(s)
+        return np.array([f.fx, f.fy, f.dfx_dv, f.dfx_dw, f.dfx_dfz, f.dfy_dvy, f.dfy_dfz, f.vx_op, f.vy_op, f.fz_op,
+                         f.dw], dtype=float)
+
+    def _apply_forces(self, table: np.ndarray | None = None) -> None:
+        """The forces of one sub-step at the current positions and velocities (module doc;
+        models.multibody_forces.apply_forces): tyre normal forces, the tyre node's expanded
+        forces at the contact points (``table``: :meth:`force_table`, built from ``self.forces``
+        when not given), the pull, the cabin mounts, the towed mass' drawbar, the steering command."""
+        d = self.data
+        s, qpos, qvel, xf, qf = self._arrays
+        if table is None:
+            table = self.force_table()
+        hd = self._heading_from(s[self.s_cquat.start:self.s_cquat.start + 4].tolist(), 0)
         self._heading = hd
-        fa, fb = self.pull_n * self._cos_beta, self.pull_n * self._sin_beta
-        xf[self.hitch_body, :3] = (-fa * hd[0], -fa * hd[1], -fb)
+        if self._settling:
+            # the only generalised forces applied are the cabin mounts' (settle's damping of the
+            # other dofs is added after this and cleared here): the rest of qfrc_applied stays 0
+            qf[:] = 0.0
+        t = self._tables
+        shift_x, shift_y, still = self._ground_inputs()
+        kernels.apply_forces(s, qpos, qvel, xf, qf, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right,
+                             t.given, shift_x, shift_y, still, hd[0], hd[1], self.pull_n, t.gen, t.out)
+        o = t.out.tolist()
+        self._cabin_damping_w, self._joints_w = o[kernels.O_CABIN_W], o[kernels.O_JOINTS_W]
+        self.fz, self.deflection, self.vx, self.vy = self._unpack(o)[:4]
         if self.towed:
             if self._settling:          # settling: the towed force straight at the hitch
                 xf[self.hitch_body, 0] -= self.towed_n
             else:                       # the drawbar between the hitch and the towed body
-                pull, loss = self._drawbar(s)
+                pull, loss = self._drawbar(s.tolist())
                 self.drawbar_n, self._drawbar_loss_w = pull, loss
                 xf[self.hitch_body, 0] -= pull
                 xf[self.towed_body, 0] = pull - self.towed_n
-        # the only generalised forces applied are the cabin mounts' (settle's damping of the other
-        # dofs is added after this and cleared here): the rest of qfrc_applied stays 0
-        qf = d.qfrc_applied
-        if self._settling:
-            qf[:] = 0.0
-        qf[self._cabin_v0:self._cabin_v0 + 5] = self._cabin_forces()
         d.ctrl[0] = self.steer_rad
-        self.fz, self.deflection, self.vx, self.vy = fz_all, defl_all, vx_all, vy_all
 
     def _refresh_state(self) -> list:
         """The wheel loads, deflections, contact velocities, the heading and the drawbar's pull of
@@ -756,7 +707,7 @@ class MultibodyTractor:
         sub-step computes those first); returns the sensor values it read."""
         s = self.data.sensordata.tolist()
         self._heading = self._heading_from(s)
-        state = self._wheel_state(s)
+        state = self._wheel_state()
         self.fz, self.deflection, self.vx, self.vy = state[:4]
         self._centre_heights = state[6]
         if self.towed and not self._settling:
@@ -769,21 +720,17 @@ class MultibodyTractor:
         velocity (settling only)."""
         mj, m, d = self.mj, self.model, self.data
         n = max(1, int(round(h / self.substep_s)))
+        table = self.force_table()          # the tyre node's expansions hold over h
         # invariant: the position and velocity stages (mj_step1: kinematics, sensors) are
         # current for the state in ``data``, so each sub-step computes its forces first
         for _ in range(n):
-            self._apply_forces()
+            self._apply_forces(table)
             if extra_damping:
                 d.qfrc_applied[2:] -= extra_damping * self._mass_scale[2:] * d.qvel[2:]
             if not self._settling:
                 # what the sub-step's dampers dissipate, at its start: tyres, cabin mounts, joints
                 # (front axle, kingpins: MuJoCo's qfrc_damper of the velocity stage), the drawbar
-                qv = d.qvel
-                joints = 0.0
-                for dof, c in self._damped_dofs:
-                    v = float(qv[dof])
-                    joints += c * v * v
-                self.ride_loss_j += (self._tyre_damping_w + self._cabin_damping_w + joints) * self.substep_s
+                self.ride_loss_j += (self._tyre_damping_w + self._cabin_damping_w + self._joints_w) * self.substep_s
                 self.ground_work_j += self._ground_w * self.substep_s
                 if self.towed:
                     self.drawbar_loss_j += self._drawbar_loss_w * self.substep_s
@@ -841,7 +788,8 @@ class MultibodyTractor:
             # moves with the chassis, so it does not rise under the wheel (slope 0)
             def start_ground(x: float, y: float) -> tuple[float, float]:
                 return surface(x - float(d.qpos[0]), y - float(d.qpos[1]))[0], 0.0
-            self._surface = start_ground
+            self._surface = start_ground        # a field of the Field protocol alone (in Python)
+            self._still_ground = True           # the gridded fields (in the kernels)
         # passes of duration_s / 3: share the pull by the load, settle with extra damping, until
         # nothing moves any more (at most 4 duration_s; deterministic either way)
         try:
@@ -855,6 +803,7 @@ class MultibodyTractor:
                     break
         finally:
             self._surface = surface
+            self._still_ground = False
         d.qvel[2:] = 0.0
         if not self.fixed:
             d.qpos[0] = 0.0

@@ -1,0 +1,238 @@
+"""The forces of one sub-step of the 3-D body (models.multibody), compiled with numba.
+
+These are the body's force laws, their only implementation: the tyre normal force over the
+ground, the tyre node's expanded forces at the contact points, the pull, the cabin mounts. They
+run 4 times per 10 ms macro step, which made them the largest cost of a 3-D run as Python
+(about 28 us a sub-step; compiled, about 4 us with the call). numba compiles them once per
+machine (``cache=True``: the machine code is kept next to this file, or in numba's user cache
+where the package directory is read-only); ``NUMBA_DISABLE_JIT=1`` runs the same source as
+plain Python (``test_multibody_forces.py`` checks that both give the same bits).
+
+Same bits as the Python it replaced: the arithmetic is written in the same order, numba does
+not fuse multiply-adds without ``fastmath`` and calls the C library's ``exp``/``sqrt`` as
+CPython does. ``math.hypot`` is the exception (CPython has its own), so the chassis heading
+is computed by the caller in Python (models.multibody.MultibodyTractor._heading_from).
+
+Inputs are MuJoCo's arrays (``sensordata``, ``qpos``, ``qvel``, ``xfrc_applied``,
+``qfrc_applied``, written in place) and the tables that :class:`ForceTables` builds once from
+the model: the layout of ``P`` (floats) and ``I`` (integers) is given by the constants below.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .field import FlatField, _TwoTrackGrid, grid_height_and_slope
+
+#: How the ground under a wheel is found (``I[I_SURFACE]``): level (h = 0), the bilinear
+#: two-track grid of models.field (``left``/``right``), or heights and slopes the caller gives
+#: (``given``: a field of the Field protocol that is neither).
+SURFACE_FLAT, SURFACE_GRID, SURFACE_GIVEN = 0, 1, 2
+
+# I (int64): sensor offsets, the cabin's qpos/qvel start, the hitch body, the surface kind, the
+# four wheel bodies, then the damped dofs (their count, then the indices)
+I_POS, I_VEL, I_XAXIS, I_CABIN_Q, I_CABIN_V, I_HITCH, I_SURFACE, I_WHEELS, I_N_DAMPED = 0, 1, 2, 3, 4, 5, 6, 7, 11
+I_DAMPED = 12
+# P (float64): per wheel radius, tyre stiffness, tyre damping; cos and sin of the pull angle;
+# the cabin preload (5); the rear damper (c0, position gain, knee, digressive ratio); the grid
+# look-up (1/dx, y of the right track, 1/track width, length); the damped dofs' damping
+P_RADIUS, P_K, P_C, P_COS_BETA, P_SIN_BETA, P_PRELOAD, P_DAMPER, P_GRID, P_DAMPING = 0, 4, 8, 12, 13, 14, 19, 23, 27
+# out (float64): per wheel Fz, deflection, vx, vy, heading x, heading y, centre height; then the
+# tyre dampers' power, the ground's power, the cabin dampers' power, the damped joints' power
+O_FZ, O_DEFLECTION, O_VX, O_VY, O_HX, O_HY, O_HEIGHT = 0, 4, 8, 12, 16, 20, 24
+O_TYRE_W, O_GROUND_W, O_CABIN_W, O_JOINTS_W = 28, 29, 30, 31
+OUT_SIZE = 32
+#: Rows of the expansion table (models.multibody.WheelForces, in its field order), a column per wheel.
+T_FX, T_FY, T_DFX_DV, T_DFX_DW, T_DFX_DFZ, T_DFY_DVY, T_DFY_DFZ, T_VX_OP, T_VY_OP, T_FZ_OP, T_DW = range(11)
+
+
+@njit(cache=True)
+def rear_damper_force(dz, vz, c0, gain, knee, ratio):
+    """Rear cabin damper force [N] (against vz) at stroke dz [m] from mid stroke and relative
+    velocity vz [m/s]: damping ``c(dz) = c0 (1 + g_p dz^2)`` rising with the stroke (end-stop
+    effect), linear in velocity up to the knee ``v_k`` and digressive above (slope ``r c(dz)``):
+    ``F = -c(dz) s(vz)`` with ``s = v`` for ``|v| <= v_k``, ``sign(v) (v_k + r (|v| - v_k))`` above."""
+    a = abs(vz)
+    s = vz if a <= knee else math.copysign(knee + ratio * (a - knee), vz)
+    return -c0 * (1.0 + gain * dz * dz) * s
+
+
+@njit(cache=True)
+def wheel_states(s, I, P, left, right, given, shift_x, shift_y, still_ground, out):
+    """Per wheel, from the sensors ``s``: the normal load ``Fz = max(0, k delta + c d(delta)/dt)``
+    on the deflection ``delta = r - (z_centre - z_ground)`` over the ground, the deflection, the
+    contact velocity along/across the heading, the heading, the centre's height over the ground
+    (into ``out``, with the tyre dampers' power ``c w^2`` and the ground's power ``Fz dh/dt`` [W]).
+    ``still_ground``: the ground taken at (x - shift_x, y - shift_y) and not rising (settling on
+    the ground the wheels will start on)."""
+    p0, v0, x0, kind = I[I_POS], I[I_VEL], I[I_XAXIS], I[I_SURFACE]
+    damped = 0.0
+    lifted = 0.0
+    for i in range(4):
+        j = 3 * i
+        px, py, pz = s[p0 + j], s[p0 + j + 1], s[p0 + j + 2]
+        ux, uy, uz = s[v0 + j], s[v0 + j + 1], s[v0 + j + 2]
+        hx, hy = s[x0 + j], s[x0 + j + 1]
+        n = math.sqrt(hx * hx + hy * hy)
+        hx, hy = hx / n, hy / n
+        if kind == SURFACE_GRID:
+            if still_ground:
+                ground = grid_height_and_slope(px - shift_x, py - shift_y, left, right, P[P_GRID], P[P_GRID + 1],
+                                               P[P_GRID + 2], P[P_GRID + 3])[0]
+                ground_slope = 0.0
+            else:
+                ground, ground_slope = grid_height_and_slope(px, py, left, right, P[P_GRID], P[P_GRID + 1],
+                                                             P[P_GRID + 2], P[P_GRID + 3])
+        elif kind == SURFACE_GIVEN:
+            ground, ground_slope = given[i], given[4 + i]
+        else:
+            ground, ground_slope = 0.0, 0.0
+        height = pz - ground
+        deflection = P[P_RADIUS + i] - height
+        fz = 0.0
+        if deflection > 0.0:
+            rise = ground_slope * ux                     # the ground's rise under the wheel dh/dt
+            rate = uz - rise                             # -d(deflection)/dt
+            fz = P[P_K + i] * deflection - P[P_C + i] * rate
+            if fz > 0.0:
+                damped += P[P_C + i] * rate * rate
+                lifted += fz * rise
+            else:
+                fz = 0.0
+        out[O_FZ + i], out[O_DEFLECTION + i], out[O_HEIGHT + i] = fz, deflection, height
+        out[O_HX + i], out[O_HY + i] = hx, hy
+        out[O_VX + i], out[O_VY + i] = ux * hx + uy * hy, -ux * hy + uy * hx
+    out[O_TYRE_W], out[O_GROUND_W] = damped, lifted
+
+
+@njit(cache=True)
+def cabin_forces(qpos, qvel, I, P, gen_k, gen_c, rear_j, gen):
+    """The cabin mounts' generalised forces on (x, y, z, roll, pitch) into ``gen`` (5):
+    ``p - K q - C qd`` of the linear mounts (``K = J^T K J``, ``C = J^T C J``, precomputed) plus
+    the rear dampers' nonlinear force through their rows of J; returns the dampers' power
+    ``qd^T C qd - sum F v`` [W]. The sums skip exact zeros (half of K and C), in index order."""
+    q0, v0 = I[I_CABIN_Q], I[I_CABIN_V]
+    damped = 0.0
+    for i in range(5):
+        spring = 0.0
+        for j in range(5):
+            v = gen_k[i, j]
+            if v != 0.0:
+                spring += v * qpos[q0 + j]
+        damping = 0.0
+        for j in range(5):
+            v = gen_c[i, j]
+            if v != 0.0:
+                damping += v * qvel[v0 + j]
+        gen[i] = P[P_PRELOAD + i] - spring - damping
+        damped += damping * qvel[v0 + i]
+    c0, gain, knee, ratio = P[P_DAMPER], P[P_DAMPER + 1], P[P_DAMPER + 2], P[P_DAMPER + 3]
+    for r in range(rear_j.shape[0]):
+        stroke = 0.0
+        rate = 0.0
+        for j in range(5):
+            v = rear_j[r, j]
+            if v != 0.0:
+                stroke += v * qpos[q0 + j]
+                rate += v * qvel[v0 + j]
+        f = rear_damper_force(stroke, rate, c0, gain, knee, ratio)
+        damped -= f * rate
+        for j in range(5):
+            v = rear_j[r, j]
+            if v != 0.0:
+                gen[j] += v * f
+    return damped
+
+
+@njit(cache=True)
+def cabin_potential(qpos, I, P, gen_k):
+    """What the cabin mounts hold [J]: ``q^T K q / 2 - p^T q`` (K with the anti-roll bar and the
+    geometric stiffness, p the preload), the sums skipping exact zeros in index order."""
+    q0 = I[I_CABIN_Q]
+    cabin = 0.0
+    for i in range(5):
+        spring = 0.0
+        for j in range(5):
+            v = gen_k[i, j]
+            if v != 0.0:
+                spring += v * qpos[q0 + j]
+        cabin += (0.5 * spring - P[P_PRELOAD + i]) * qpos[q0 + i]
+    return cabin
+
+
+@njit(cache=True)
+def apply_forces(s, qpos, qvel, xf, qf, table, I, P, gen_k, gen_c, rear_j, left, right, given,
+                 shift_x, shift_y, still_ground, heading_x, heading_y, pull_n, gen, out):
+    """One sub-step's forces at the current positions and velocities (models.multibody module
+    doc), written into MuJoCo's ``xf`` (xfrc_applied) and the cabin's rows of ``qf``
+    (qfrc_applied), with the wheel states and powers in ``out``:
+
+    * per wheel on the ground, the tyre node's expansion ``Fx = fx + dFx/dv (vx - vx_op) +
+      dFx/dw dw + dFx/dFz (Fz - fz_op)``, ``Fy = fy + dFy/dvy (vy - vy_op) + dFy/dFz (Fz -
+      fz_op)`` turned from the heading into the world, with Fz, at the contact point ``height``
+      below the centre (torque ``(0, 0, -height) x F``); off the ground nothing;
+    * the pull at the rear-ballast CG: ``F cos(beta)`` backward along the chassis heading,
+      ``F sin(beta)`` down;
+    * the cabin mounts (:func:`cabin_forces`);
+    * the power the damped joints dissipate, ``sum c qd^2`` [W].
+    """
+    wheel_states(s, I, P, left, right, given, shift_x, shift_y, still_ground, out)
+    for i in range(4):
+        fz, vx, vy = out[O_FZ + i], out[O_VX + i], out[O_VY + i]
+        hx, hy, height = out[O_HX + i], out[O_HY + i], out[O_HEIGHT + i]
+        if fz > 0.0:
+            dfz = fz - table[T_FZ_OP, i]
+            fx = (table[T_FX, i] + table[T_DFX_DV, i] * (vx - table[T_VX_OP, i]) + table[T_DFX_DW, i] * table[T_DW, i]
+                  + table[T_DFX_DFZ, i] * dfz)
+            fy = table[T_FY, i] + table[T_DFY_DVY, i] * (vy - table[T_VY_OP, i]) + table[T_DFY_DFZ, i] * dfz
+        else:
+            fx = fy = 0.0
+        gx, gy = fx * hx - fy * hy, fx * hy + fy * hx
+        b = I[I_WHEELS + i]
+        xf[b, 0], xf[b, 1], xf[b, 2] = gx, gy, fz
+        xf[b, 3], xf[b, 4], xf[b, 5] = height * gy, -height * gx, 0.0
+    fa, fb = pull_n * P[P_COS_BETA], pull_n * P[P_SIN_BETA]
+    h = I[I_HITCH]
+    xf[h, 0], xf[h, 1], xf[h, 2] = -fa * heading_x, -fa * heading_y, -fb
+    out[O_CABIN_W] = cabin_forces(qpos, qvel, I, P, gen_k, gen_c, rear_j, gen)
+    v0 = I[I_CABIN_V]
+    for i in range(5):
+        qf[v0 + i] = gen[i]
+    joints = 0.0
+    for n in range(I[I_N_DAMPED]):
+        v = qvel[I[I_DAMPED + n]]
+        joints += P[P_DAMPING + n] * v * v
+    out[O_JOINTS_W] = joints
+
+
+class ForceTables:
+    """The constant inputs of :func:`apply_forces` for one model: ``I``, ``P`` (the layouts
+    above), the cabin's K, C and rear rows of J, the grid's tracks; and the scratch arrays."""
+
+    def __init__(self, *, sensors: tuple[int, int, int], cabin: tuple[int, int], hitch_body: int,
+                 wheel_bodies: list[int], radius: list[float], k: list[float], c: list[float],
+                 cos_beta: float, sin_beta: float, preload: list[float], rear_damper: tuple,
+                 gen_k: np.ndarray, gen_c: np.ndarray, rear_j: np.ndarray,
+                 damped_dofs: list[tuple[int, float]], field):
+        if isinstance(field, _TwoTrackGrid):
+            kind = SURFACE_GRID
+            self.left, self.right, *grid = field.grid_lookup()
+        else:
+            kind = SURFACE_FLAT if isinstance(field, FlatField) else SURFACE_GIVEN
+            self.left = self.right = np.zeros(2)
+            grid = [0.0, 0.0, 0.0, 0.0]
+        self.surface_kind = kind
+        self.I = np.array(list(sensors) + list(cabin) + [hitch_body, kind] + list(wheel_bodies)
+                          + [len(damped_dofs)] + [dof for dof, _ in damped_dofs], dtype=np.int64)
+        self.P = np.array(list(radius) + list(k) + list(c) + [cos_beta, sin_beta] + list(preload)
+                          + list(rear_damper) + grid + [damping for _, damping in damped_dofs], dtype=float)
+        assert self.I[I_N_DAMPED] == len(damped_dofs) and self.P.size == P_DAMPING + len(damped_dofs)
+        self.gen_k = np.ascontiguousarray(gen_k, dtype=float)
+        self.gen_c = np.ascontiguousarray(gen_c, dtype=float)
+        self.rear_j = np.ascontiguousarray(rear_j, dtype=float)
+        self.given = np.zeros(8)
+        self.gen = np.zeros(5)
+        self.out = np.zeros(OUT_SIZE)
