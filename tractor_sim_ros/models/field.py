@@ -25,7 +25,7 @@ from typing import Any, Protocol
 import numpy as np
 import scipy.fft
 import scipy.special
-from numba import njit
+from .jit import compiled
 
 
 #: ISO 8608 reference spatial frequency n0 [cycles/m].
@@ -278,7 +278,7 @@ class _TwoTrackGrid:
         return grid_height_and_slope(float(x_m), float(y_m), *self.grid_lookup())
 
 
-@njit(cache=True)
+@compiled
 def grid_height_and_slope(x_m, y_m, left, right, inv_dx, y_right, inv_track, length_m):
     """(height [m], dh/dx [m/m]) of a gridded two-track field at (x_m, y_m) [m].
 

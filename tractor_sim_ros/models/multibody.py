@@ -354,10 +354,6 @@ def build_mjcf(layout: TractorLayout, p: dict, substep_s: float, fixed_chassis: 
     return xml
 
 
-_OBSERVE_KEYS = tuple((f"fz_{w}_n", f"deflection_{w}_m", f"vx_{w}_m_s", f"vy_{w}_m_s", f"camber_{w}_rad",
-                       f"side_slip_{w}_rad", f"centre_height_{w}_m") for w in WHEELS)
-
-
 @dataclass
 class WheelForces:
     """The tyre node's per-wheel forces, as first-order expansions (arrays over WHEELS) [N]:
@@ -479,7 +475,10 @@ class MultibodyTractor:
             hitch_body=int(self.hitch_body), wheel_bodies=self._wheel_ids, radius=self.radius_list, k=self.k_list,
             c=self.c_list, cos_beta=self._cos_beta, sin_beta=self._sin_beta, preload=self._gen_preload.tolist(),
             rear_damper=self.rear_damper, gen_k=self._gen_k, gen_c=self._gen_c, rear_j=self._rear_J,
-            damped_dofs=self._damped_dofs, field=field)
+            damped_dofs=self._damped_dofs, field=field,
+            output_indices=[self.s_yaxis.start, self.s_cpos.start, self.s_cquat.start, self.s_cvel.start,
+                            self.s_cang.start, self.s_acc.start, self.kingpin_qpos[0], *self._axle_q, self._cabin_q0],
+            gravity_on_slope=(lay.g * math.sin(lay.slope_rad), lay.g * math.cos(lay.slope_rad)))
         d = self.data
         # MuJoCo's arrays, fetched once (they are views of buffers that live as long as ``data``)
         self._arrays = (d.sensordata, d.qpos, d.qvel, d.xfrc_applied, d.qfrc_applied)
@@ -707,9 +706,7 @@ class MultibodyTractor:
         sub-step computes those first); returns the sensor values it read."""
         s = self.data.sensordata.tolist()
         self._heading = self._heading_from(s)
-        state = self._wheel_state()
-        self.fz, self.deflection, self.vx, self.vy = state[:4]
-        self._centre_heights = state[6]
+        self.fz, self.deflection, self.vx, self.vy = self._wheel_state()[:4]
         if self.towed and not self._settling:
             self.drawbar_n, self._drawbar_loss_w = self._drawbar(s)
         return s
@@ -824,45 +821,15 @@ class MultibodyTractor:
 
     # ------------------------------------------------------------------ outputs
     def observe(self) -> dict[str, float]:
-        """Every output of the body at the current state (SI; see tractor.multibody)."""
+        """Every output of the body at the current state (SI; see tractor.multibody;
+        models.multibody_forces.body_outputs, and the energies)."""
         d = self.data
         # the kinematics and sensors are current (see advance); the accelerometer is the last
         # sub-step's (the acceleration stage runs in mj_step2)
-        s = self._refresh_state()
-        out = {}
-        heights, y0 = self._centre_heights, self.s_yaxis.start
-        for i, (kfz, kdef, kvx, kvy, kcam, kss, kh) in enumerate(_OBSERVE_KEYS):
-            vx, vy = self.vx[i], self.vy[i]
-            out[kfz], out[kdef], out[kvx], out[kvy] = self.fz[i], self.deflection[i], vx, vy
-            out[kcam] = math.asin(max(-1.0, min(1.0, s[y0 + 3 * i + 2])))      # the spin axis' z component
-            out[kss] = math.atan2(vy, max(abs(vx), 0.3))
-            out[kh] = heights[i]                   # the centre's height over the ground under it
-        out["fz_front_n"] = out["fz_fl_n"] + out["fz_fr_n"]
-        out["fz_rear_n"] = out["fz_rl_n"] + out["fz_rr_n"]
-        out["axle_height_front_m"] = 0.5 * (out["centre_height_fl_m"] + out["centre_height_fr_m"])
-        out["axle_height_rear_m"] = 0.5 * (out["centre_height_rl_m"] + out["centre_height_rr_m"])
-        cp, cq, cv, ca = s[self.s_cpos], s[self.s_cquat], s[self.s_cvel], s[self.s_cang]
-        w_, x_, y_, z_ = cq
-        out["chassis_x_m"], out["chassis_y_m"], out["chassis_z_m"] = (float(v) for v in cp)
-        out["roll_rad"] = float(math.atan2(2 * (w_ * x_ + y_ * z_), 1 - 2 * (x_ * x_ + y_ * y_)))
-        out["pitch_rad"] = float(math.asin(max(-1.0, min(1.0, 2 * (w_ * y_ - z_ * x_)))))
-        out["yaw_rad"] = float(math.atan2(2 * (w_ * z_ + x_ * y_), 1 - 2 * (y_ * y_ + z_ * z_)))
-        out["roll_rate_rad_s"], out["pitch_rate_rad_s"], out["yaw_rate_rad_s"] = (float(v) for v in ca)
-        out["lateral_speed_m_s"] = float(-cv[0] * math.sin(out["yaw_rad"]) + cv[1] * math.cos(out["yaw_rad"]))
-        acc = s[self.s_acc]
-        # the accelerometer measures specific force in the cabin frame: remove gravity's share
-        g = self.layout.g
-        out["cabin_accel_x_m_s2"] = float(acc[0] - g * math.sin(self.layout.slope_rad))
-        out["cabin_accel_y_m_s2"] = float(acc[1])
-        out["cabin_accel_z_m_s2"] = float(acc[2] - g * math.cos(self.layout.slope_rad))
-        out["steer_angle_rad"] = float(d.qpos[self.kingpin_qpos[0]])
-        # the joint coordinates of the suspensions: travel for analysis, and with the chassis
-        # pose and the steer angle the whole configuration (analysis.animate rebuilds it)
-        q = d.qpos
-        out["front_axle_heave_m"], out["front_axle_roll_rad"] = float(q[self._axle_q[0]]), float(q[self._axle_q[1]])
-        c0 = self._cabin_q0
-        out["cabin_x_m"], out["cabin_y_m"], out["cabin_z_m"], out["cabin_roll_rad"], out["cabin_pitch_rad"] = \
-            (float(v) for v in q[c0:c0 + 5])
+        self._refresh_state()
+        t = self._tables
+        kernels.body_outputs(self._arrays[0], self._arrays[1], t.IO, t.PO, t.out, t.values)
+        out = dict(zip(kernels.OUTPUT_NAMES, t.values.tolist()))
         out["mechanical_energy_j"] = float(d.energy[0] + d.energy[1])
         # the tractor's own: a towed mass's kinetic energy is the towing load's to report
         out["kinetic_energy_j"] = float(d.energy[1]) - self.towed_kinetic_energy()

@@ -3,10 +3,10 @@
 These are the body's force laws, their only implementation: the tyre normal force over the
 ground, the tyre node's expanded forces at the contact points, the pull, the cabin mounts. They
 run 4 times per 10 ms macro step, which made them the largest cost of a 3-D run as Python
-(about 28 us a sub-step; compiled, about 4 us with the call). numba compiles them once per
-machine (``cache=True``: the machine code is kept next to this file, or in numba's user cache
-where the package directory is read-only); ``NUMBA_DISABLE_JIT=1`` runs the same source as
-plain Python (``test_multibody_forces.py`` checks that both give the same bits).
+(about 28 us a sub-step; compiled, about 5 us with the call). numba compiles them once per
+machine and source (models.jit: where the machine code is kept); ``NUMBA_DISABLE_JIT=1`` runs
+the same source as plain Python (``test_multibody_forces.py`` checks that both give the same
+bits).
 
 Same bits as the Python it replaced: the arithmetic is written in the same order, numba does
 not fuse multiply-adds without ``fastmath`` and calls the C library's ``exp``/``sqrt`` as
@@ -23,9 +23,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from .field import FlatField, _TwoTrackGrid, grid_height_and_slope
+from .jit import compiled
 
 #: How the ground under a wheel is found (``I[I_SURFACE]``): level (h = 0), the bilinear
 #: two-track grid of models.field (``left``/``right``), or heights and slopes the caller gives
@@ -45,11 +45,25 @@ P_RADIUS, P_K, P_C, P_COS_BETA, P_SIN_BETA, P_PRELOAD, P_DAMPER, P_GRID, P_DAMPI
 O_FZ, O_DEFLECTION, O_VX, O_VY, O_HX, O_HY, O_HEIGHT = 0, 4, 8, 12, 16, 20, 24
 O_TYRE_W, O_GROUND_W, O_CABIN_W, O_JOINTS_W = 28, 29, 30, 31
 OUT_SIZE = 32
+# IO (int64), the outputs' indices: sensors (wheel spin axes, chassis position, quaternion,
+# velocity, angular velocity, the cabin accelerometer), qpos of the left kingpin, the front
+# axle's heave and roll, the cabin's first coordinate; PO (float64): g sin and g cos of the slope
+IO_YAXIS, IO_CPOS, IO_CQUAT, IO_CVEL, IO_CANG, IO_ACC, IO_KINGPIN, IO_HEAVE, IO_ROLL, IO_CABIN = range(10)
+#: The body outputs :func:`body_outputs` computes, in its order (the energies are added in Python).
+OUTPUT_NAMES = tuple(f"{quantity}_{w}{unit}" for w in ("fl", "fr", "rl", "rr") for quantity, unit in (
+    ("fz", "_n"), ("deflection", "_m"), ("vx", "_m_s"), ("vy", "_m_s"), ("camber", "_rad"), ("side_slip", "_rad"),
+    ("centre_height", "_m"))) + (
+    "fz_front_n", "fz_rear_n", "axle_height_front_m", "axle_height_rear_m", "chassis_x_m", "chassis_y_m",
+    "chassis_z_m", "roll_rad", "pitch_rad", "yaw_rad", "roll_rate_rad_s", "pitch_rate_rad_s", "yaw_rate_rad_s",
+    "lateral_speed_m_s", "cabin_accel_x_m_s2", "cabin_accel_y_m_s2", "cabin_accel_z_m_s2", "steer_angle_rad",
+    "front_axle_heave_m", "front_axle_roll_rad", "cabin_x_m", "cabin_y_m", "cabin_z_m", "cabin_roll_rad",
+    "cabin_pitch_rad")
+
 #: Rows of the expansion table (models.multibody.WheelForces, in its field order), a column per wheel.
 T_FX, T_FY, T_DFX_DV, T_DFX_DW, T_DFX_DFZ, T_DFY_DVY, T_DFY_DFZ, T_VX_OP, T_VY_OP, T_FZ_OP, T_DW = range(11)
 
 
-@njit(cache=True)
+@compiled
 def rear_damper_force(dz, vz, c0, gain, knee, ratio):
     """Rear cabin damper force [N] (against vz) at stroke dz [m] from mid stroke and relative
     velocity vz [m/s]: damping ``c(dz) = c0 (1 + g_p dz^2)`` rising with the stroke (end-stop
@@ -60,7 +74,7 @@ def rear_damper_force(dz, vz, c0, gain, knee, ratio):
     return -c0 * (1.0 + gain * dz * dz) * s
 
 
-@njit(cache=True)
+@compiled
 def wheel_states(s, I, P, left, right, given, shift_x, shift_y, still_ground, out):
     """Per wheel, from the sensors ``s``: the normal load ``Fz = max(0, k delta + c d(delta)/dt)``
     on the deflection ``delta = r - (z_centre - z_ground)`` over the ground, the deflection, the
@@ -108,7 +122,7 @@ def wheel_states(s, I, P, left, right, given, shift_x, shift_y, still_ground, ou
     out[O_TYRE_W], out[O_GROUND_W] = damped, lifted
 
 
-@njit(cache=True)
+@compiled
 def cabin_forces(qpos, qvel, I, P, gen_k, gen_c, rear_j, gen):
     """The cabin mounts' generalised forces on (x, y, z, roll, pitch) into ``gen`` (5):
     ``p - K q - C qd`` of the linear mounts (``K = J^T K J``, ``C = J^T C J``, precomputed) plus
@@ -147,7 +161,7 @@ def cabin_forces(qpos, qvel, I, P, gen_k, gen_c, rear_j, gen):
     return damped
 
 
-@njit(cache=True)
+@compiled
 def cabin_potential(qpos, I, P, gen_k):
     """What the cabin mounts hold [J]: ``q^T K q / 2 - p^T q`` (K with the anti-roll bar and the
     geometric stiffness, p the preload), the sums skipping exact zeros in index order."""
@@ -163,7 +177,7 @@ def cabin_potential(qpos, I, P, gen_k):
     return cabin
 
 
-@njit(cache=True)
+@compiled
 def apply_forces(s, qpos, qvel, xf, qf, table, I, P, gen_k, gen_c, rear_j, left, right, given,
                  shift_x, shift_y, still_ground, heading_x, heading_y, pull_n, gen, out):
     """One sub-step's forces at the current positions and velocities (models.multibody module
@@ -208,15 +222,63 @@ def apply_forces(s, qpos, qvel, xf, qf, table, I, P, gen_k, gen_c, rear_j, left,
     out[O_JOINTS_W] = joints
 
 
+@compiled
+def body_outputs(s, qpos, IO, PO, wheel, values):
+    """The body's outputs of the current state (:data:`OUTPUT_NAMES`, into ``values``) from the
+    sensors ``s``, ``qpos`` and the wheel states ``wheel`` (:func:`wheel_states`' ``out``):
+
+    * per wheel Fz, deflection, contact velocities, camber ``asin(z of the spin axis)``, side slip
+      ``atan2(vy, max(|vx|, 0.3))``, the centre's height over the ground; per axle the load sum
+      and the mean centre height;
+    * the chassis position, its roll ``atan2(2 (w x + y z), 1 - 2 (x^2 + y^2))``, pitch
+      ``asin(2 (w y - z x))`` and yaw ``atan2(2 (w z + x y), 1 - 2 (y^2 + z^2))`` from its
+      quaternion, its body rates, its lateral speed ``-v_x sin(yaw) + v_y cos(yaw)``;
+    * the cabin accelerometer less gravity's share on the slope (the specific force in the
+      cabin frame minus ``(g sin theta, 0, g cos theta)``);
+    * the steer angle and the suspensions' joint coordinates.
+    """
+    y0 = IO[IO_YAXIS]
+    for i in range(4):
+        k = 7 * i
+        vx, vy = wheel[O_VX + i], wheel[O_VY + i]
+        values[k], values[k + 1], values[k + 2], values[k + 3] = wheel[O_FZ + i], wheel[O_DEFLECTION + i], vx, vy
+        values[k + 4] = math.asin(max(-1.0, min(1.0, s[y0 + 3 * i + 2])))
+        values[k + 5] = math.atan2(vy, max(abs(vx), 0.3))
+        values[k + 6] = wheel[O_HEIGHT + i]
+    values[28] = values[0] + values[7]
+    values[29] = values[14] + values[21]
+    values[30] = 0.5 * (values[6] + values[13])
+    values[31] = 0.5 * (values[20] + values[27])
+    cp, cq, cv, ca, acc = IO[IO_CPOS], IO[IO_CQUAT], IO[IO_CVEL], IO[IO_CANG], IO[IO_ACC]
+    w_, x_, y_, z_ = s[cq], s[cq + 1], s[cq + 2], s[cq + 3]
+    values[32], values[33], values[34] = s[cp], s[cp + 1], s[cp + 2]
+    values[35] = math.atan2(2 * (w_ * x_ + y_ * z_), 1 - 2 * (x_ * x_ + y_ * y_))
+    values[36] = math.asin(max(-1.0, min(1.0, 2 * (w_ * y_ - z_ * x_))))
+    yaw = math.atan2(2 * (w_ * z_ + x_ * y_), 1 - 2 * (y_ * y_ + z_ * z_))
+    values[37] = yaw
+    values[38], values[39], values[40] = s[ca], s[ca + 1], s[ca + 2]
+    values[41] = -s[cv] * math.sin(yaw) + s[cv + 1] * math.cos(yaw)
+    values[42] = s[acc] - PO[0]
+    values[43] = s[acc + 1]
+    values[44] = s[acc + 2] - PO[1]
+    values[45] = qpos[IO[IO_KINGPIN]]
+    values[46], values[47] = qpos[IO[IO_HEAVE]], qpos[IO[IO_ROLL]]
+    c0 = IO[IO_CABIN]
+    for j in range(5):
+        values[48 + j] = qpos[c0 + j]
+
+
 class ForceTables:
-    """The constant inputs of :func:`apply_forces` for one model: ``I``, ``P`` (the layouts
-    above), the cabin's K, C and rear rows of J, the grid's tracks; and the scratch arrays."""
+    """The constant inputs of :func:`apply_forces` and :func:`body_outputs` for one model:
+    ``I``, ``P``, ``IO``, ``PO`` (the layouts above), the cabin's K, C and rear rows of J, the
+    grid's tracks; and the scratch arrays."""
 
     def __init__(self, *, sensors: tuple[int, int, int], cabin: tuple[int, int], hitch_body: int,
                  wheel_bodies: list[int], radius: list[float], k: list[float], c: list[float],
                  cos_beta: float, sin_beta: float, preload: list[float], rear_damper: tuple,
                  gen_k: np.ndarray, gen_c: np.ndarray, rear_j: np.ndarray,
-                 damped_dofs: list[tuple[int, float]], field):
+                 damped_dofs: list[tuple[int, float]], field, output_indices: list[int],
+                 gravity_on_slope: tuple[float, float]):
         if isinstance(field, _TwoTrackGrid):
             kind = SURFACE_GRID
             self.left, self.right, *grid = field.grid_lookup()
@@ -233,6 +295,9 @@ class ForceTables:
         self.gen_k = np.ascontiguousarray(gen_k, dtype=float)
         self.gen_c = np.ascontiguousarray(gen_c, dtype=float)
         self.rear_j = np.ascontiguousarray(rear_j, dtype=float)
+        self.IO = np.array(output_indices, dtype=np.int64)
+        self.PO = np.array(gravity_on_slope, dtype=float)
+        self.values = np.zeros(len(OUTPUT_NAMES))
         self.given = np.zeros(8)
         self.gen = np.zeros(5)
         self.out = np.zeros(OUT_SIZE)

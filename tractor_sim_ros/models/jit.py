@@ -1,0 +1,59 @@
+"""The compiled hot paths (numba) and where their machine code is kept.
+
+The 3-D body's sub-step forces (models.multibody_forces) and the gridded field's look-up
+(models.field) are compiled with numba: they run 4 times per 10 ms macro step. numba compiles a
+function once and caches the machine code, but it keys the cache on the function's own source
+file only, and these functions call compiled functions of other modules (the body's forces call
+the field's look-up): a change there alone would leave stale machine code in use. So every
+function compiled with :func:`compiled` is cached in a directory named by a digest of all the
+sources the compiled code is built from (:data:`SOURCES`): change any of them and everything is
+compiled afresh, once.
+
+Where: ``$NUMBA_CACHE_DIR/tractor_sim_ros-<digest>`` if the user sets NUMBA_CACHE_DIR, else
+``$XDG_CACHE_HOME`` (or ``~/.cache``) ``/tractor_sim_ros/numba/<digest>``; where neither can be
+written, numba's own choice (next to the source). ``NUMBA_DISABLE_JIT=1`` runs the same
+functions as plain Python (slow; ``test_multibody_forces.py`` checks both give the same bits).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+
+import numba
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+#: The sources of every compiled function (this module, what compiles, what it calls).
+SOURCES = tuple(os.path.join(_HERE, name) for name in ("jit.py", "field.py", "multibody_forces.py"))
+
+
+def _digest(paths) -> str:
+    h = hashlib.sha256()
+    for path in paths:
+        with open(path, "rb") as fh:
+            h.update(fh.read())
+    return h.hexdigest()[:16]
+
+
+def cache_dir() -> str:
+    """The directory the compiled functions' machine code is kept in (module doc)."""
+    digest = _digest(SOURCES)
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        return os.path.join(user, f"tractor_sim_ros-{digest}")
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "tractor_sim_ros", "numba", digest)
+
+
+_CACHE_DIR = cache_dir()
+
+
+def compiled(fn):
+    """``numba.njit(cache=True)`` with the machine code kept in :func:`cache_dir` (numba takes
+    the cache directory when the function is decorated: it is set for this call only)."""
+    previous = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = _CACHE_DIR
+    try:
+        return numba.njit(cache=True)(fn)
+    finally:
+        numba.config.CACHE_DIR = previous
