@@ -1,7 +1,9 @@
 """The compiled hot paths (numba) and where their machine code is kept.
 
-The 3-D body's sub-step forces (models.multibody_forces) and the gridded field's look-up
-(models.field) are compiled with numba: they run 4 times per 10 ms macro step. numba compiles a
+The 3-D body's sub-step forces (models.multibody_forces), the gridded field's look-up
+(models.field) and the 3-D tyre's axle outputs (models.tyre3d_forces, running models.tyre3d's
+and models.tyre's plain functions) are compiled with numba: the body's run 4 times per 10 ms
+macro step, and all of them were the largest costs of a 3-D run as Python. numba compiles a
 function once and caches the machine code, but it keys the cache on the function's own source
 file only, and these functions call compiled functions of other modules (the body's forces call
 the field's look-up): a change there alone would leave stale machine code in use. So every
@@ -24,7 +26,8 @@ import numba
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 #: The sources of every compiled function (this module, what compiles, what it calls).
-SOURCES = tuple(os.path.join(_HERE, name) for name in ("jit.py", "field.py", "multibody_forces.py"))
+SOURCES = tuple(os.path.join(_HERE, name) for name in ("jit.py", "field.py", "multibody_forces.py",
+                                                          "tyre.py", "tyre3d.py", "tyre3d_forces.py"))
 
 
 def _digest(paths) -> str:

@@ -57,9 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import multibody_forces as kernels
 from .body import static_axle_height
-from .field import FlatField
 
 WHEELS = ("fl", "fr", "rl", "rr")
 #: Share of ``front_axle_mass_kg`` in each steering knuckle (the rest is the beam).
@@ -392,7 +390,9 @@ class MultibodyTractor:
         # user chose one, so that `tractor-sim animate` can render in the same process
         os.environ.setdefault("MUJOCO_GL", "egl")
         import mujoco                      # here: only the body node pays the import
+        from . import multibody_forces     # (and numba's, with the compiled forces)
         self.mj = mujoco
+        self._kern = kernels = multibody_forces
         mb = p["multibody"]
         self.p = p
         self.layout = lay = TractorLayout(p)
@@ -524,7 +524,7 @@ class MultibodyTractor:
             if delta > 0.0:
                 tyres += 0.5 * k * delta * delta
         t = self._tables
-        cabin = kernels.cabin_potential(self._arrays[1], t.I, t.P, t.gen_k)
+        cabin = self._kern.cabin_potential(self._arrays[1], t.I, t.P, t.gen_k)
         return springs + height + tyres + cabin
 
     def towed_kinetic_energy(self) -> float:
@@ -589,7 +589,7 @@ class MultibodyTractor:
     def rear_damper_force(self, dz: float, vz: float) -> float:
         """Rear cabin damper force [N] at stroke dz [m] and relative velocity vz [m/s]
         (models.multibody_forces.rear_damper_force with this cabin's damper)."""
-        return kernels.rear_damper_force(dz, vz, *self.rear_damper)
+        return self._kern.rear_damper_force(dz, vz, *self.rear_damper)
 
     # ------------------------------------------------------------------ sensors
     def _sensor_slices(self) -> None:
@@ -635,7 +635,7 @@ class MultibodyTractor:
         t0), and for a field of the Field protocol alone its heights and slopes under the
         wheels, evaluated here in Python (into the tables' ``given``)."""
         t = self._tables
-        if t.surface_kind == kernels.SURFACE_GIVEN:
+        if t.surface_kind == self._kern.SURFACE_GIVEN:
             s = self._arrays[0].tolist()
             p0 = self.s_pos.start
             for i in range(4):
@@ -651,11 +651,11 @@ class MultibodyTractor:
         heading (hx, hy), centre height over the ground (models.multibody_forces.wheel_states)."""
         t = self._tables
         shift_x, shift_y, still = self._ground_inputs()
-        kernels.wheel_states(self._arrays[0], t.I, t.P, t.left, t.right, t.given, shift_x, shift_y, still, t.out)
+        self._kern.wheel_states(self._arrays[0], t.I, t.P, t.left, t.right, t.given, shift_x, shift_y, still, t.out)
         return self._unpack(t.out.tolist())
 
     def _unpack(self, o: list):
-        self._tyre_damping_w, self._ground_w = o[kernels.O_TYRE_W], o[kernels.O_GROUND_W]
+        self._tyre_damping_w, self._ground_w = o[self._kern.O_TYRE_W], o[self._kern.O_GROUND_W]
         return o[0:4], o[4:8], o[8:12], o[12:16], o[16:20], o[20:24], o[24:28]
 
     def wheel_state(self) -> tuple[list, list, list, list]:
@@ -685,10 +685,10 @@ class MultibodyTractor:
             qf[:] = 0.0
         t = self._tables
         shift_x, shift_y, still = self._ground_inputs()
-        kernels.apply_forces(s, qpos, qvel, xf, qf, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right,
+        self._kern.apply_forces(s, qpos, qvel, xf, qf, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right,
                              t.given, shift_x, shift_y, still, hd[0], hd[1], self.pull_n, t.gen, t.out)
         o = t.out.tolist()
-        self._cabin_damping_w, self._joints_w = o[kernels.O_CABIN_W], o[kernels.O_JOINTS_W]
+        self._cabin_damping_w, self._joints_w = o[self._kern.O_CABIN_W], o[self._kern.O_JOINTS_W]
         self.fz, self.deflection, self.vx, self.vy = self._unpack(o)[:4]
         if self.towed:
             if self._settling:          # settling: the towed force straight at the hitch
@@ -778,6 +778,7 @@ class MultibodyTractor:
         self._settling = True
         fa = pull_n * math.cos(self.layout.pull_angle_rad) + towed_n
         surface = self._surface
+        from .field import FlatField
         if not self.fixed and not isinstance(self.field, FlatField):
             # the chassis travels while it settles, and is put back at x = 0 after: on a rough
             # ground it settles on the ground it starts on, the profile under each wheel taken
@@ -828,8 +829,8 @@ class MultibodyTractor:
         # sub-step's (the acceleration stage runs in mj_step2)
         self._refresh_state()
         t = self._tables
-        kernels.body_outputs(self._arrays[0], self._arrays[1], t.IO, t.PO, t.out, t.values)
-        out = dict(zip(kernels.OUTPUT_NAMES, t.values.tolist()))
+        self._kern.body_outputs(self._arrays[0], self._arrays[1], t.IO, t.PO, t.out, t.values)
+        out = dict(zip(self._kern.OUTPUT_NAMES, t.values.tolist()))
         out["mechanical_energy_j"] = float(d.energy[0] + d.energy[1])
         # the tractor's own: a towed mass's kinetic energy is the towing load's to report
         out["kinetic_energy_j"] = float(d.energy[1]) - self.towed_kinetic_energy()

@@ -84,6 +84,18 @@ def slip_travel_reduction(wheel_speed_rad_s: float, radius_m: float, speed_m_s: 
 #: "asae" was the study's Eq. 9, not ASAE travel reduction)
 SLIP_DEFINITIONS = {"study_eq9": slip_study_eq9, "asae_travel_reduction": slip_travel_reduction,
                     "asae": slip_study_eq9, "istvs": slip_travel_reduction}
+#: the same as numbers, for code that picks the definition by a flag (the compiled 3-D tyre)
+SLIP_STUDY_EQ9, SLIP_TRAVEL_REDUCTION = 0, 1
+SLIP_KINDS = {name: SLIP_STUDY_EQ9 if fn is slip_study_eq9 else SLIP_TRAVEL_REDUCTION
+              for name, fn in SLIP_DEFINITIONS.items()}
+
+
+def slip_of_kind(kind: int, wheel_speed_rad_s: float, radius_m: float, speed_m_s: float,
+                 regularisation_m_s: float) -> tuple[float, float, float]:
+    """:func:`slip_study_eq9` (``kind`` SLIP_STUDY_EQ9) or :func:`slip_travel_reduction`."""
+    if kind == SLIP_STUDY_EQ9:
+        return slip_study_eq9(wheel_speed_rad_s, radius_m, speed_m_s, regularisation_m_s)
+    return slip_travel_reduction(wheel_speed_rad_s, radius_m, speed_m_s, regularisation_m_s)
 
 # ----------------------------------------------------------------------------- simplified Pacejka
 
@@ -166,16 +178,27 @@ class Brixius:
     resistance_offset: float
 
     def coefficients(self, slip: float, mobility: float) -> tuple[float, float, float, float]:
-        """``(f_t, f_r, df_t/di, df_r/di)`` at slip i and mobility number B_N."""
-        level = self.gross_max * (1.0 - math.exp(-self.mobility_rate * mobility))
-        e = math.exp(-self.slip_rate * abs(slip))
-        shape = math.copysign(1.0 - e, slip)
-        dshape = self.slip_rate * e
-        root = math.sqrt(mobility)
-        fr = self.resistance_mobility / mobility + self.resistance_slip * abs(slip) / root + self.resistance_offset
-        dfr = self.resistance_slip * math.copysign(1.0, slip) / root if slip != 0.0 else 0.0
-        gross = level * shape + self.gross_offset
-        return gross - fr, fr, level * dshape - dfr, dfr
+        """``(f_t, f_r, df_t/di, df_r/di)`` at slip i and mobility number B_N (:func:`brixius_coefficients`)."""
+        return brixius_coefficients(slip, mobility, self.gross_max, self.mobility_rate, self.slip_rate,
+                                    self.gross_offset, self.resistance_mobility, self.resistance_slip,
+                                    self.resistance_offset)
+
+
+def brixius_coefficients(slip: float, mobility: float, gross_max: float, mobility_rate: float, slip_rate: float,
+                         gross_offset: float, resistance_mobility: float, resistance_slip: float,
+                         resistance_offset: float) -> tuple[float, float, float, float]:
+    """Brixius ``(f_t, f_r, df_t/di, df_r/di)`` at slip i and mobility number B_N, with the
+    coefficients of :class:`Brixius` (its formulas; a plain function, so that compiled code
+    can call it too)."""
+    level = gross_max * (1.0 - math.exp(-mobility_rate * mobility))
+    e = math.exp(-slip_rate * abs(slip))
+    shape = math.copysign(1.0 - e, slip)
+    dshape = slip_rate * e
+    root = math.sqrt(mobility)
+    fr = resistance_mobility / mobility + resistance_slip * abs(slip) / root + resistance_offset
+    dfr = resistance_slip * math.copysign(1.0, slip) / root if slip != 0.0 else 0.0
+    gross = level * shape + gross_offset
+    return gross - fr, fr, level * dshape - dfr, dfr
 
 # ----------------------------------------------------------------------------- axle contact
 

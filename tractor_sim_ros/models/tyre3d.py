@@ -44,11 +44,20 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from .tyre import SLIP_DEFINITIONS, Brixius, TyreGeometry, mobility_number, speed_scale, travel_direction
+from .tyre import (SLIP_KINDS, Brixius, TyreGeometry, brixius_coefficients, mobility_number, slip_of_kind,
+                   speed_scale, travel_direction)
 
 #: The lateral laws and the differentials of the module doc.
 LATERAL_LAWS = ("longitudinal_priority", "dugoff")
 DIFFERENTIALS = ("equal_slip", "equal_torque")
+#: The lateral laws as numbers (their index), for code that picks one by a flag.
+LONGITUDINAL_PRIORITY, DUGOFF = 0, 1
+#: One wheel's law as the plain functions below take it (``params``, floats): the Brixius
+#: coefficients (with the grip factor in G), the tyre size, the soil, the slip regularisation
+#: and the cornering stiffness per load.
+(W_GROSS_MAX, W_MOBILITY_RATE, W_SLIP_RATE, W_GROSS_OFFSET, W_RESISTANCE_MOBILITY, W_RESISTANCE_SLIP,
+ W_RESISTANCE_OFFSET, W_ROLLING_RADIUS, W_WIDTH, W_DIAMETER, W_SECTION_HEIGHT, W_CONE_INDEX, W_V0,
+ W_C_ALPHA) = range(14)
 
 
 def dugoff_forces(slip: float, tan_alpha: float, fz: float, mu: float, c_s: float, c_alpha: float
@@ -102,63 +111,78 @@ class BrixiusDugoffWheel:
         if lateral_law not in LATERAL_LAWS:
             raise ValueError(f"lateral_law {lateral_law!r}: expected one of {', '.join(LATERAL_LAWS)}")
         self.lateral_law = lateral_law
+        self.lateral_kind = LATERAL_LAWS.index(lateral_law)
         self.law = replace(law, gross_max=law.gross_max * grip)
         self.geom = geometry
         self.ci = cone_index_pa
-        self.slip = SLIP_DEFINITIONS[slip_definition]
+        self.slip_kind = SLIP_KINDS[slip_definition]
         self.v0 = regularisation_m_s
         self.c_alpha = cornering_stiffness_per_load
-
-    def _longitudinal(self, w: float, vx: float, fz: float, deflection: float):
-        g = self.geom
-        i, di_dw, di_dv = self.slip(w, g.rolling_radius_m, vx, self.v0)
-        bn = mobility_number(self.ci, g.section_width_m, g.unloaded_diameter_m, g.section_height_m, fz, deflection)
-        ft, fr, dft, dfr = self.law.coefficients(i, bn)
-        return i, di_dw, di_dv, bn, ft, fr, dft, dfr
-
-    def _lateral(self, vx: float, vy: float, fz: float, fx: float, bn: float, slip: float) -> tuple[float, float]:
-        """(F_y [N], alpha [rad]) of the wheel's lateral law (module doc) at longitudinal force
-        fx [N] (longitudinal priority) or slip [-] (Dugoff)."""
-        d, _ = speed_scale(vx, self.v0)
-        tan_a = vy / d
-        alpha = math.atan(tan_a)
-        if fz <= 0.0 or tan_a == 0.0:
-            return 0.0, alpha
-        law = self.law
-        mu = law.gross_max * (1.0 - math.exp(-law.mobility_rate * bn))
-        if self.lateral_law == "dugoff":
-            return dugoff_forces(slip, tan_a, fz, mu, mu * law.slip_rate * fz, self.c_alpha * fz)[1], alpha
-        fy_max = math.sqrt(max((mu * fz) ** 2 - fx * fx, 0.0))
-        c = self.c_alpha * fz
-        lam = fy_max / (2.0 * c * abs(tan_a))
-        shape = lam * (2.0 - lam) if lam < 1.0 else 1.0
-        return -c * tan_a * shape, alpha
+        # the law as wheel_contact takes it (the W_* layout)
+        law, g = self.law, geometry
+        self.params = (law.gross_max, law.mobility_rate, law.slip_rate, law.gross_offset, law.resistance_mobility,
+                       law.resistance_slip, law.resistance_offset, g.rolling_radius_m, g.section_width_m,
+                       g.unloaded_diameter_m, g.section_height_m, cone_index_pa, regularisation_m_s,
+                       cornering_stiffness_per_load)
 
     def contact(self, w: float, vx: float, vy: float, fz: float, deflection: float) -> WheelContact:
         """Forces and partials at wheel speed w [rad/s], contact velocity (vx, vy) [m/s], normal
-        load fz [N] and deflection [m]."""
-        if fz <= 0.0:          # wheel off the ground: no force
-            return WheelContact(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        i, di_dw, di_dv, bn, ft, fr, dft, dfr = self._longitudinal(w, vx, fz, deflection)
-        s, ds_dv = travel_direction(vx, self.v0)
-        fx = ft * fz
-        fres = fr * fz * s
-        fy, alpha = self._lateral(vx, vy, fz, fx, bn, i)
-        # dF_x/dFz analytically: at a given deflection B_N is proportional to 1/Fz, so
-        # dB_N/dFz = -B_N/Fz and d(f_t Fz)/dFz = f_t - B_N df_t/dB_N
-        law = self.law
-        shape = math.copysign(1.0 - math.exp(-law.slip_rate * abs(i)), i)
-        dft_dbn = (law.gross_max * law.mobility_rate * math.exp(-law.mobility_rate * bn) * shape
-                   + law.resistance_mobility / (bn * bn) + 0.5 * law.resistance_slip * abs(i) / (bn * math.sqrt(bn)))
-        dfx_dfz = ft - bn * dft_dbn
-        # lateral partials by one-sided differences (vy; Fz with F_x moved along)
-        dfz = 1e-4 * fz
-        fy_fz = self._lateral(vx, vy, fz + dfz, fx + dfx_dfz * dfz, bn * fz / (fz + dfz), i)[0] if vy else 0.0
-        dvy = 1e-4
-        fy_vy = self._lateral(vx, vy + dvy, fz, fx, bn, i)[0]
-        return WheelContact(fx, fy, fres, i, alpha, ft, fr, bn, dft * di_dw * fz, dft * di_dv * fz, dfx_dfz,
-                            (fy_vy - fy) / dvy, (fy_fz - fy) / dfz, dfr * di_dw * fz * s,
-                            (dfr * di_dv * s + fr * ds_dv) * fz)
+        load fz [N] and deflection [m] (:func:`wheel_contact`)."""
+        return WheelContact(*wheel_contact(w, vx, vy, fz, deflection, self.params, self.slip_kind, self.lateral_kind))
+
+
+def lateral_force(vx: float, vy: float, fz: float, fx: float, bn: float, slip: float, p, lateral_kind: int
+                  ) -> tuple[float, float]:
+    """(F_y [N], alpha [rad]) of the wheel's lateral law (module doc) at longitudinal force
+    fx [N] (longitudinal priority) or slip [-] (Dugoff); ``p``: the wheel's ``W_*`` parameters."""
+    d, _ = speed_scale(vx, p[W_V0])
+    tan_a = vy / d
+    alpha = math.atan(tan_a)
+    if fz <= 0.0 or tan_a == 0.0:
+        return 0.0, alpha
+    mu = p[W_GROSS_MAX] * (1.0 - math.exp(-p[W_MOBILITY_RATE] * bn))
+    if lateral_kind == DUGOFF:
+        return dugoff_forces(slip, tan_a, fz, mu, mu * p[W_SLIP_RATE] * fz, p[W_C_ALPHA] * fz)[1], alpha
+    fy_max = math.sqrt(max((mu * fz) ** 2 - fx * fx, 0.0))
+    c = p[W_C_ALPHA] * fz
+    lam = fy_max / (2.0 * c * abs(tan_a))
+    shape = lam * (2.0 - lam) if lam < 1.0 else 1.0
+    return -c * tan_a * shape, alpha
+
+
+def wheel_contact(w: float, vx: float, vy: float, fz: float, deflection: float, p, slip_kind: int,
+                  lateral_kind: int):
+    """One wheel's forces, coefficients and partials (the fields of :class:`WheelContact`, in
+    order) at wheel speed w [rad/s], contact velocity (vx, vy) [m/s], normal load fz [N] and
+    deflection [m]; ``p`` the ``W_*`` parameters, ``slip_kind`` (models.tyre.SLIP_KINDS) and
+    ``lateral_kind`` (LONGITUDINAL_PRIORITY or DUGOFF) the definitions. A plain function, so
+    that the compiled axle outputs (models.tyre3d_forces) run this very code."""
+    if fz <= 0.0:          # wheel off the ground: no force
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    v0 = p[W_V0]
+    i, di_dw, di_dv = slip_of_kind(slip_kind, w, p[W_ROLLING_RADIUS], vx, v0)
+    bn = mobility_number(p[W_CONE_INDEX], p[W_WIDTH], p[W_DIAMETER], p[W_SECTION_HEIGHT], fz, deflection)
+    ft, fr, dft, dfr = brixius_coefficients(i, bn, p[W_GROSS_MAX], p[W_MOBILITY_RATE], p[W_SLIP_RATE],
+                                            p[W_GROSS_OFFSET], p[W_RESISTANCE_MOBILITY], p[W_RESISTANCE_SLIP],
+                                            p[W_RESISTANCE_OFFSET])
+    s, ds_dv = travel_direction(vx, v0)
+    fx = ft * fz
+    fres = fr * fz * s
+    fy, alpha = lateral_force(vx, vy, fz, fx, bn, i, p, lateral_kind)
+    # dF_x/dFz analytically: at a given deflection B_N is proportional to 1/Fz, so
+    # dB_N/dFz = -B_N/Fz and d(f_t Fz)/dFz = f_t - B_N df_t/dB_N
+    shape = math.copysign(1.0 - math.exp(-p[W_SLIP_RATE] * abs(i)), i)
+    dft_dbn = (p[W_GROSS_MAX] * p[W_MOBILITY_RATE] * math.exp(-p[W_MOBILITY_RATE] * bn) * shape
+               + p[W_RESISTANCE_MOBILITY] / (bn * bn) + 0.5 * p[W_RESISTANCE_SLIP] * abs(i) / (bn * math.sqrt(bn)))
+    dfx_dfz = ft - bn * dft_dbn
+    # lateral partials by one-sided differences (vy; Fz with F_x moved along)
+    dfz = 1e-4 * fz
+    fy_fz = lateral_force(vx, vy, fz + dfz, fx + dfx_dfz * dfz, bn * fz / (fz + dfz), i, p,
+                          lateral_kind)[0] if vy != 0.0 else 0.0
+    dvy = 1e-4
+    fy_vy = lateral_force(vx, vy + dvy, fz, fx, bn, i, p, lateral_kind)[0]
+    return (fx, fy, fres, i, alpha, ft, fr, bn, dft * di_dw * fz, dft * di_dv * fz, dfx_dfz,
+            (fy_vy - fy) / dvy, (fy_fz - fy) / dfz, dfr * di_dw * fz * s, (dfr * di_dv * s + fr * ds_dv) * fz)
 
 
 def differential_speeds(w_axle: float, vx_left: float, vx_right: float, v0: float) -> tuple[float, float]:

@@ -27,7 +27,7 @@ from ..cosim.ports import Port, ports
 from ..models.comfort import rms, weighted_rms
 from ..models.multibody import AXLE_OF, WHEELS, WheelForces
 from ..models.tyre import travel_direction
-from ..models.tyre3d import DIFFERENTIALS, LATERAL_LAWS, BrixiusDugoffWheel, axle_contacts
+from ..models.tyre3d import DIFFERENTIALS, LATERAL_LAWS, LONGITUDINAL_PRIORITY, BrixiusDugoffWheel, axle_contacts
 from .body import BODY_METRICS, build_body
 from .common import ENVIRONMENT, SLIP, SOIL_STRENGTH, TYRE_SIZES, VEHICLE
 from .reference3d import run_reference_3d
@@ -341,6 +341,22 @@ class Tyre3dComponent(Component):
         self.v0 = params["tyres"]["slip_speed_regularisation_m_per_s"]
         self.differential = params["tyres_3d"]["differential"]
         self._slope = 0.0 if params.coupling == "held" else 1.0
+        # compiled (models.tyre3d_forces) where it gives the Python's bits: equal slip, and not
+        # the standard Dugoff law (math.hypot); the rest runs in Python (_outputs_python)
+        kinds = {(wheel.slip_kind, wheel.lateral_kind) for wheel in self.wheels.values()}
+        self._compiled = self.differential == "equal_slip" and len(kinds) == 1 and \
+            next(iter(kinds))[1] == LONGITUDINAL_PRIORITY
+        if self._compiled:
+            from ..models import tyre3d_forces
+            self._axle_outputs = tyre3d_forces.axle_outputs
+            self._kinds = next(iter(kinds))
+            self._params = np.array([self.wheels[w].params for w in WHEELS], dtype=float)
+            self._values = np.zeros(tyre3d_forces.SIZE)
+            self._state_names = tuple(n for _, wheels, _ in self._AXLE_KEYS for _, keys, _ in wheels for n in keys)
+            self._output_names = (SPEED_OP,) + tuple(
+                n for _, wheels, axle_keys in self._AXLE_KEYS for names in ([o for _, _, outs in wheels for o in outs],
+                                                                           axle_keys) for n in names)
+            assert len(self._output_names) == tyre3d_forces.SIZE
 
     @classmethod
     def metric_constants(cls, params) -> dict:
@@ -364,6 +380,17 @@ class Tyre3dComponent(Component):
         for a, wheels in (("front", ("fl", "fr")), ("rear", ("rl", "rr"))))
 
     def _outputs(self, bus) -> dict[str, float]:
+        if not self._compiled:
+            return self._outputs_python(bus)
+        states = np.array([bus[n] for n in self._state_names], dtype=float).reshape(4, 4)
+        self._axle_outputs(states, wheel_speed_now(bus, "front"), wheel_speed_now(bus, "rear"),
+                           bus["vehicle_speed_m_s"], self._params, self._kinds[0], self._kinds[1], self._slope,
+                           self.v0, self._values)
+        return dict(zip(self._output_names, self._values.tolist()))
+
+    def _outputs_python(self, bus) -> dict[str, float]:
+        """The outputs in Python (the equal-torque differential, the standard Dugoff law): the
+        arithmetic that models.tyre3d_forces.axle_outputs compiles for the others."""
         v = bus["vehicle_speed_m_s"]
         out = {SPEED_OP: v}
         k = self._slope
