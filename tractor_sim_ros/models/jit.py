@@ -60,3 +60,25 @@ def compiled(fn):
         return numba.njit(cache=True)(fn)
     finally:
         numba.config.CACHE_DIR = previous
+
+
+def mujoco_steps():
+    """MuJoCo's ``mj_step1`` and ``mj_step2`` from the library the mujoco package loaded, as
+    ctypes functions of two addresses (``MjModel._address``, ``MjData._address``), which
+    compiled code can call. Passed to it as arguments, so its cached machine code holds no
+    address of this process."""
+    import ctypes
+    import glob
+    import mujoco
+    libraries = sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*")) +
+                       glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco*.dylib")) +
+                       glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "mujoco*.dll")))
+    if not libraries:
+        raise ImportError(f"no MuJoCo library next to {mujoco.__file__}")
+    library = ctypes.CDLL(libraries[0])
+    steps = []
+    for name in ("mj_step1", "mj_step2"):
+        fn = getattr(library, name)
+        fn.argtypes, fn.restype = [ctypes.c_uint64, ctypes.c_uint64], None     # the addresses, as integers
+        steps.append(fn)
+    return tuple(steps)

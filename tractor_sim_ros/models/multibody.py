@@ -480,8 +480,14 @@ class MultibodyTractor:
                             self.s_cang.start, self.s_acc.start, self.kingpin_qpos[0], *self._axle_q, self._cabin_q0],
             gravity_on_slope=(lay.g * math.sin(lay.slope_rad), lay.g * math.cos(lay.slope_rad)))
         d = self.data
-        # MuJoCo's arrays, fetched once (they are views of buffers that live as long as ``data``)
+        # MuJoCo's arrays, fetched once (they are views of buffers that live as long as ``data``),
+        # and the addresses of the model and data for the compiled sub-steps
         self._arrays = (d.sensordata, d.qpos, d.qvel, d.xfrc_applied, d.qfrc_applied)
+        self._ctrl = d.ctrl
+        self._model_address, self._data_address = m._address, d._address
+        if towed:
+            self._tables.set_towed(x0=self._towed_x0, hitch_sensors=(self.s_hitch_pos.start, self.s_hitch_vel.start),
+                                   q=self._towed_q, dof=self._towed_dof, body=int(self.towed_body))
         mujoco.mj_forward(m, self.data)
 
     def set_towed_mass(self, mass_kg: float) -> None:
@@ -618,15 +624,9 @@ class MultibodyTractor:
         head = xa[:, :2] / np.hypot(xa[:, 0], xa[:, 1])[:, None]
         return pos, vel, head, s[self.s_yaxis].reshape(4, 3)
 
-    def _heading_from(self, s: list, k: int | None = None) -> tuple[float, float]:
-        """The chassis heading (hx, hy), a unit vector in the ground plane, from its quaternion
-        at ``s[k:k + 4]`` (the sensors' by default). Python: CPython's math.hypot is not the C
-        library's (models.multibody_forces)."""
-        k = self.s_cquat.start if k is None else k
-        w, x, y, z = s[k], s[k + 1], s[k + 2], s[k + 3]
-        hx, hy = 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z)
-        n = math.hypot(hx, hy)
-        return hx / n, hy / n
+    def _heading_now(self) -> tuple[float, float]:
+        """The chassis heading (hx, hy) of the current state (models.multibody_forces.chassis_heading)."""
+        return self._kern.chassis_heading(self._arrays[0], self.s_cquat.start)
 
     # ------------------------------------------------------------------ forces of one sub-step
     def _ground_inputs(self) -> tuple[float, float, bool]:
@@ -677,7 +677,7 @@ class MultibodyTractor:
         s, qpos, qvel, xf, qf = self._arrays
         if table is None:
             table = self.force_table()
-        hd = self._heading_from(s[self.s_cquat.start:self.s_cquat.start + 4].tolist(), 0)
+        hd = self._heading_now()
         self._heading = hd
         if self._settling:
             # the only generalised forces applied are the cabin mounts' (settle's damping of the
@@ -705,7 +705,7 @@ class MultibodyTractor:
         the current state: what :meth:`_apply_forces` finds, without the forces (the next
         sub-step computes those first); returns the sensor values it read."""
         s = self.data.sensordata.tolist()
-        self._heading = self._heading_from(s)
+        self._heading = self._heading_now()
         self.fz, self.deflection, self.vx, self.vy = self._wheel_state()[:4]
         if self.towed and not self._settling:
             self.drawbar_n, self._drawbar_loss_w = self._drawbar(s)
@@ -718,6 +718,11 @@ class MultibodyTractor:
         mj, m, d = self.mj, self.model, self.data
         n = max(1, int(round(h / self.substep_s)))
         table = self.force_table()          # the tyre node's expansions hold over h
+        if not self._settling and hold_forward_speed is None and not extra_damping and \
+                self._tables.surface_kind != self._kern.SURFACE_GIVEN:
+            self._advance_compiled(n, table)
+            self.level(n * self.substep_s)
+            return
         # invariant: the position and velocity stages (mj_step1: kinematics, sensors) are
         # current for the state in ``data``, so each sub-step computes its forces first
         for _ in range(n):
@@ -740,6 +745,32 @@ class MultibodyTractor:
             mj.mj_step1(m, d)
             self.distance_m += self.forward_speed() * self.substep_s
         self.level(n * self.substep_s)
+
+    def _advance_compiled(self, n: int, table: np.ndarray) -> None:
+        """The sub-steps of :meth:`advance` in one compiled call (models.multibody_forces.advance):
+        the same forces, integrals and MuJoCo steps, in the same order, as its Python loop."""
+        k, t = self._kern, self._tables
+        s, qpos, qvel, xf, qf = self._arrays
+        acc = t.acc
+        acc[k.A_RIDE_LOSS], acc[k.A_GROUND_WORK] = self.ride_loss_j, self.ground_work_j
+        acc[k.A_DISTANCE], acc[k.A_DRAWBAR_LOSS] = self.distance_m, self.drawbar_loss_j
+        acc[k.A_DRAWBAR], acc[k.A_DRAWBAR_W] = self.drawbar_n, self._drawbar_loss_w
+        towed = t.towed
+        if self.towed:
+            towed[k.TOWED_K], towed[k.TOWED_C], towed[k.TOWED_FORCE] = self.drawbar_k, self.drawbar_c, self.towed_n
+        step1, step2 = k.MUJOCO_STEPS
+        k.advance(step1, step2, self._model_address, self._data_address, n, self.substep_s, self.fixed, s, qpos,
+                  qvel, xf, qf, self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given,
+                  t.IO, self.steer_rad, self.pull_n, towed, t.IT, t.gen, t.out, acc)
+        a = acc.tolist()
+        self.ride_loss_j, self.ground_work_j = a[k.A_RIDE_LOSS], a[k.A_GROUND_WORK]
+        self.distance_m, self.drawbar_loss_j = a[k.A_DISTANCE], a[k.A_DRAWBAR_LOSS]
+        self._heading = (a[k.A_HEADING_X], a[k.A_HEADING_Y])
+        if self.towed:
+            self.drawbar_n, self._drawbar_loss_w = a[k.A_DRAWBAR], a[k.A_DRAWBAR_W]
+        o = t.out.tolist()
+        self._cabin_damping_w, self._joints_w = o[k.O_CABIN_W], o[k.O_JOINTS_W]
+        self.fz, self.deflection, self.vx, self.vy = self._unpack(o)[:4]
 
     def level(self, h: float) -> None:
         """The front suspension's levelling valve over h [s]: oil moves into or out of the jacks

@@ -10,8 +10,12 @@ bits).
 
 Same bits as the Python it replaced: the arithmetic is written in the same order, numba does
 not fuse multiply-adds without ``fastmath`` and calls the C library's ``exp``/``sqrt`` as
-CPython does. ``math.hypot`` is the exception (CPython has its own), so the chassis heading
-is computed by the caller in Python (models.multibody.MultibodyTractor._heading_from).
+CPython does. ``math.hypot`` is the exception (CPython has its own algorithm): :func:`hypot`
+is that algorithm, compiled.
+
+:func:`advance` runs a macro step's sub-steps in one call, MuJoCo's ``mj_step1``/``mj_step2``
+included (through ctypes, on the model's and data's addresses): the Python loop around them had
+cost more than the forces.
 
 Inputs are MuJoCo's arrays (``sensordata``, ``qpos``, ``qvel``, ``xfrc_applied``,
 ``qfrc_applied``, written in place) and the tables that :class:`ForceTables` builds once from
@@ -25,7 +29,10 @@ import math
 import numpy as np
 
 from .field import FlatField, _TwoTrackGrid, grid_height_and_slope
-from .jit import compiled
+from .jit import compiled, mujoco_steps
+
+#: MuJoCo's mj_step1 and mj_step2 as ctypes functions (for :func:`advance`)
+MUJOCO_STEPS = mujoco_steps()
 
 #: How the ground under a wheel is found (``I[I_SURFACE]``): level (h = 0), the bilinear
 #: two-track grid of models.field (``left``/``right``), or heights and slopes the caller gives
@@ -268,6 +275,108 @@ def body_outputs(s, qpos, IO, PO, wheel, values):
         values[48 + j] = qpos[c0 + j]
 
 
+@compiled
+def _dl_mul(x, y):
+    """(x y, its rounding error), exactly (Dekker's product by Veltkamp splitting)."""
+    z = x * y
+    c = 134217729.0                     # 2^27 + 1
+    t = c * x
+    xh = t - (t - x)
+    xl = x - xh
+    t = c * y
+    yh = t - (t - y)
+    yl = y - yh
+    return z, xh * yh - z + xh * yl + xl * yh + xl * yl
+
+
+@compiled
+def hypot(x, y):
+    """sqrt(x^2 + y^2) rounded as CPython's ``math.hypot`` rounds it (its algorithm: scale by a
+    power of two, square and sum without loss, one differential correction; the C library's
+    hypot differs in the last bit for about 0.2 % of arguments). The chassis heading is
+    normalised with it in the compiled sub-steps, so they give the bits of the Python ones
+    (``test_multibody_forces.py`` checks it against math.hypot)."""
+    x, y = abs(x), abs(y)
+    if math.isnan(x) or math.isnan(y):
+        return math.inf if math.isinf(x) or math.isinf(y) else math.nan
+    big = max(x, y)
+    if math.isinf(big) or big == 0.0:
+        return big
+    _, e = math.frexp(big)
+    if e < -1023:                       # subnormal: scale to normal numbers first
+        return 2.2250738585072014e-308 * hypot(x / 2.2250738585072014e-308, y / 2.2250738585072014e-308)
+    scale = math.ldexp(1.0, -e)
+    csum, frac1, frac2 = 1.0, 0.0, 0.0
+    for v in (x, y):
+        v *= scale
+        hi, lo = _dl_mul(v, v)
+        total = csum + hi
+        frac2 += hi - (total - csum)
+        csum = total
+        frac1 += lo
+    h = math.sqrt(csum - 1.0 + (frac1 + frac2))
+    hi, lo = _dl_mul(-h, h)
+    total = csum + hi
+    frac2 += hi - (total - csum)
+    csum = total
+    frac1 += lo
+    h += (csum - 1.0 + (frac1 + frac2)) / (2.0 * h)
+    return h / scale
+
+
+@compiled
+def chassis_heading(s, k):
+    """The chassis heading (hx, hy), a unit vector in the ground plane, from its quaternion
+    (w, x, y, z) at ``s[k:k + 4]``: the body x axis' ``(1 - 2 (y^2 + z^2), 2 (x y + w z))``
+    over its length."""
+    w, x, y, z = s[k], s[k + 1], s[k + 2], s[k + 3]
+    hx, hy = 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z)
+    n = hypot(hx, hy)
+    return hx / n, hy / n
+
+
+#: ``towed`` (float64) of :func:`advance`: with a towed body (1.0 or 0.0), the drawbar's
+#: stiffness [N/m] and damping [N s/m], the hitch's x at rest [m], the towing load's force [N];
+#: ``IT`` (int64): the hitch sensors' offsets (position, velocity), the towed body's qpos, dof, body.
+TOWED_ON, TOWED_K, TOWED_C, TOWED_X0, TOWED_FORCE = range(5)
+IT_HITCH_POS, IT_HITCH_VEL, IT_Q, IT_DOF, IT_BODY = range(5)
+#: ``acc`` (float64) of :func:`advance`: what it integrates over its sub-steps and what it leaves.
+A_RIDE_LOSS, A_GROUND_WORK, A_DISTANCE, A_DRAWBAR_LOSS, A_HEADING_X, A_HEADING_Y, A_DRAWBAR, A_DRAWBAR_W = range(8)
+
+
+@compiled
+def advance(mj_step1, mj_step2, model_ptr, data_ptr, n, dt, fixed, s, qpos, qvel, xf, qf, ctrl, table, I, P,
+            gen_k, gen_c, rear_j, left, right, given, IO, steer_rad, pull_n, towed, IT, gen, out, acc):
+    """``n`` sub-steps of ``dt`` [s] (models.multibody.MultibodyTractor.advance, compiled): in
+    each, the forces of :func:`apply_forces` at its start (with the towed body's drawbar
+    ``F = k (x_hitch - x_t) + c (v_hitch - v_t)``), then MuJoCo's ``mj_step2`` and ``mj_step1``
+    (called through ctypes on the model's and data's addresses); integrated into ``acc``: the
+    dissipation of the tyre, cabin and joint dampers and the ground's work (at each sub-step's
+    start), the drawbar damper's, the distance along the heading."""
+    for _ in range(n):
+        hx, hy = chassis_heading(s, IO[IO_CQUAT])
+        apply_forces(s, qpos, qvel, xf, qf, table, I, P, gen_k, gen_c, rear_j, left, right, given,
+                     0.0, 0.0, False, hx, hy, pull_n, gen, out)
+        if towed[TOWED_ON] != 0.0:
+            dx = s[IT[IT_HITCH_POS]] - towed[TOWED_X0] - qpos[IT[IT_Q]]
+            dv = s[IT[IT_HITCH_VEL]] - qvel[IT[IT_DOF]]
+            pull = towed[TOWED_K] * dx + towed[TOWED_C] * dv
+            loss = towed[TOWED_C] * dv * dv
+            acc[A_DRAWBAR], acc[A_DRAWBAR_W] = pull, loss
+            xf[I[I_HITCH], 0] -= pull
+            xf[IT[IT_BODY], 0] = pull - towed[TOWED_FORCE]
+        ctrl[0] = steer_rad
+        acc[A_RIDE_LOSS] += (out[O_TYRE_W] + out[O_CABIN_W] + out[O_JOINTS_W]) * dt
+        acc[A_GROUND_WORK] += out[O_GROUND_W] * dt
+        if towed[TOWED_ON] != 0.0:
+            acc[A_DRAWBAR_LOSS] += acc[A_DRAWBAR_W] * dt
+        mj_step2(model_ptr, data_ptr)
+        mj_step1(model_ptr, data_ptr)
+        forward = 0.0 if fixed else qvel[0] * hx + qvel[1] * hy
+        acc[A_DISTANCE] += forward * dt
+        acc[A_HEADING_X], acc[A_HEADING_Y] = hx, hy
+
+
 class ForceTables:
     """The constant inputs of :func:`apply_forces` and :func:`body_outputs` for one model:
     ``I``, ``P``, ``IO``, ``PO`` (the layouts above), the cabin's K, C and rear rows of J, the
@@ -301,3 +410,12 @@ class ForceTables:
         self.given = np.zeros(8)
         self.gen = np.zeros(5)
         self.out = np.zeros(OUT_SIZE)
+        self.acc = np.zeros(8)
+        self.towed = np.zeros(5)            # no towed body
+        self.IT = np.zeros(5, dtype=np.int64)
+
+    def set_towed(self, x0: float, hitch_sensors: tuple[int, int], q: int, dof: int, body: int) -> None:
+        """A towed body on the drawbar (:func:`advance`'s ``towed`` and ``IT``; its stiffness,
+        damping and force are set before each call)."""
+        self.towed[TOWED_ON], self.towed[TOWED_X0] = 1.0, x0
+        self.IT[:] = (hitch_sensors[0], hitch_sensors[1], q, dof, body)
