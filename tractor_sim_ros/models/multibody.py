@@ -375,6 +375,14 @@ class WheelForces:
         z = np.zeros(4)
         return cls(z, z, z, z, z, z, z, z, z, z, z)
 
+    @classmethod
+    def from_table(cls, table: np.ndarray) -> "WheelForces":
+        """The fields as the rows of one (11, 4) table (in field order), which
+        :meth:`MultibodyTractor.force_table` then takes as it is."""
+        forces = cls(*table)
+        forces.table = table
+        return forces
+
 
 class MultibodyTractor:
     """The MuJoCo model of the module doc and its stepping, with the tyre vertical forces, the
@@ -484,6 +492,7 @@ class MultibodyTractor:
         # and the addresses of the model and data for the compiled sub-steps
         self._arrays = (d.sensordata, d.qpos, d.qvel, d.xfrc_applied, d.qfrc_applied)
         self._ctrl = d.ctrl
+        self._qpos_spring = m.qpos_spring
         self._model_address, self._data_address = m._address, d._address
         if towed:
             self._tables.set_towed(x0=self._towed_x0, hitch_sensors=(self.s_hitch_pos.start, self.s_hitch_vel.start),
@@ -665,6 +674,9 @@ class MultibodyTractor:
     def force_table(self) -> np.ndarray:
         """The tyre node's expansions (``self.forces``) as the kernels' table (11, 4)."""
         f = self.forces
+        table = getattr(f, "table", None)
+        if table is not None:
+            return table
         return np.array([f.fx, f.fy, f.dfx_dv, f.dfx_dw, f.dfx_dfz, f.dfy_dvy, f.dfy_dfz, f.vx_op, f.vy_op, f.fz_op,
                          f.dw], dtype=float)
 
@@ -720,8 +732,7 @@ class MultibodyTractor:
         table = self.force_table()          # the tyre node's expansions hold over h
         if not self._settling and hold_forward_speed is None and not extra_damping and \
                 self._tables.surface_kind != self._kern.SURFACE_GIVEN:
-            self._advance_compiled(n, table)
-            self.level(n * self.substep_s)
+            self._advance_compiled(n, table)          # levelling included
             return
         # invariant: the position and velocity stages (mj_step1: kinematics, sensors) are
         # current for the state in ``data``, so each sub-step computes its forces first
@@ -761,7 +772,8 @@ class MultibodyTractor:
         step1, step2 = k.MUJOCO_STEPS
         k.advance(step1, step2, self._model_address, self._data_address, n, self.substep_s, self.fixed, s, qpos,
                   qvel, xf, qf, self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given,
-                  t.IO, self.steer_rad, self.pull_n, towed, t.IT, t.gen, t.out, acc)
+                  t.IO, self.steer_rad, self.pull_n, towed, t.IT, t.gen, t.out, acc, self._qpos_spring,
+                  self._axle_q[0], self.levelling_tau_s)
         a = acc.tolist()
         self.ride_loss_j, self.ground_work_j = a[k.A_RIDE_LOSS], a[k.A_GROUND_WORK]
         self.distance_m, self.drawbar_loss_j = a[k.A_DISTANCE], a[k.A_DRAWBAR_LOSS]

@@ -346,13 +346,16 @@ A_RIDE_LOSS, A_GROUND_WORK, A_DISTANCE, A_DRAWBAR_LOSS, A_HEADING_X, A_HEADING_Y
 
 @compiled
 def advance(mj_step1, mj_step2, model_ptr, data_ptr, n, dt, fixed, s, qpos, qvel, xf, qf, ctrl, table, I, P,
-            gen_k, gen_c, rear_j, left, right, given, IO, steer_rad, pull_n, towed, IT, gen, out, acc):
+            gen_k, gen_c, rear_j, left, right, given, IO, steer_rad, pull_n, towed, IT, gen, out, acc, qpos_spring,
+            heave_q, levelling_tau_s):
     """``n`` sub-steps of ``dt`` [s] (models.multibody.MultibodyTractor.advance, compiled): in
     each, the forces of :func:`apply_forces` at its start (with the towed body's drawbar
     ``F = k (x_hitch - x_t) + c (v_hitch - v_t)``), then MuJoCo's ``mj_step2`` and ``mj_step1``
     (called through ctypes on the model's and data's addresses); integrated into ``acc``: the
     dissipation of the tyre, cabin and joint dampers and the ground's work (at each sub-step's
-    start), the drawbar damper's, the distance along the heading."""
+    start), the drawbar damper's, the distance along the heading. Then the front suspension's
+    levelling over the ``n dt`` (models.multibody.MultibodyTractor.level: the jacks' spring
+    reference ``qpos_spring[heave_q]`` moves by ``-q n dt / tau``, staying at or below 0)."""
     for _ in range(n):
         hx, hy = chassis_heading(s, IO[IO_CQUAT])
         apply_forces(s, qpos, qvel, xf, qf, table, I, P, gen_k, gen_c, rear_j, left, right, given,
@@ -375,6 +378,9 @@ def advance(mj_step1, mj_step2, model_ptr, data_ptr, n, dt, fixed, s, qpos, qvel
         forward = 0.0 if fixed else qvel[0] * hx + qvel[1] * hy
         acc[A_DISTANCE] += forward * dt
         acc[A_HEADING_X], acc[A_HEADING_Y] = hx, hy
+    if levelling_tau_s > 0.0:
+        reference = qpos_spring[heave_q] - qpos[heave_q] * (n * dt) / levelling_tau_s
+        qpos_spring[heave_q] = reference if reference < 0.0 else 0.0      # Python's min(0.0, reference)
 
 
 class ForceTables:

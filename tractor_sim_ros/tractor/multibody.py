@@ -215,6 +215,7 @@ class MultibodyBodyComponent(Component):
         sched = params["multibody"]["steer_angle_schedule"]
         self._steer_t, self._steer = list(sched["time_s"]), list(sched["angle_rad"])
         self.v0 = bus0["vehicle_speed_m_s"]
+        self._cos_pull = np.cos(lay.pull_angle_rad)
         self._settled = None
         self._drawbar_loss_w = self._ride_loss_w = self._ground_w = 0.0
         self.v = self.v0
@@ -268,7 +269,7 @@ class MultibodyBodyComponent(Component):
         out["position_m"] = self.tractor.distance_m
         out["acceleration_m_s2"] = self.accel
         out["grade_force_n"] = self.grade_n
-        out["pull_x_n"] = pull_n * np.cos(self.tractor.layout.pull_angle_rad)
+        out["pull_x_n"] = pull_n * self._cos_pull
         out["drawbar_force_n"] = self.tractor.drawbar_n
         out["drawbar_loss_w"] = self._drawbar_loss_w
         out["ride_damping_loss_w"] = self._ride_loss_w
@@ -284,12 +285,17 @@ class MultibodyBodyComponent(Component):
         "fx_{wheel}_n", "fy_{wheel}_n", "dfx_dv_{wheel}", "dfx_dw_{wheel}", "dfx_dfz_{wheel}", "dfy_dvy_{wheel}",
         "dfy_dfz_{wheel}", "vx_op_{wheel}_m_s", "vy_op_{wheel}_m_s", "fz_op_{wheel}_n"))
 
+    _FORCE_NAMES = tuple(name for keys in _FORCE_KEYS for name in keys)
+
     def _wheel_forces(self, bus) -> WheelForces:
-        """The tyre node's per-wheel expansions from the bus (lists over WHEELS); the axle speed
-        now (under the TCU's current command) minus the operating point the tyre used."""
-        fields = [[bus[k] for k in keys] for keys in self._FORCE_KEYS]
-        dw_axle = {a: wheel_speed_now(bus, a) - bus[wheel_op_name(a)] for a in AXLES}
-        return WheelForces(*fields, [dw_axle[AXLE_OF[w]] for w in WHEELS])
+        """The tyre node's per-wheel expansions from the bus (rows of one table over WHEELS,
+        :meth:`WheelForces.from_table`); the axle speed now (under the TCU's current command)
+        minus the operating point the tyre used."""
+        dw_front = wheel_speed_now(bus, "front") - bus[wheel_op_name("front")]
+        dw_rear = wheel_speed_now(bus, "rear") - bus[wheel_op_name("rear")]
+        values = [bus[k] for k in self._FORCE_NAMES]
+        values += [dw_front if AXLE_OF[w] == "front" else dw_rear for w in WHEELS]
+        return WheelForces.from_table(np.array(values, dtype=float).reshape(11, 4))
 
     def step(self, t, h, bus):
         check_not_dragged_back(self.v, bus["pull_n"], t)
