@@ -712,17 +712,6 @@ class MultibodyTractor:
                 xf[self.towed_body, 0] = pull - self.towed_n
         d.ctrl[0] = self.steer_rad
 
-    def _refresh_state(self) -> list:
-        """The wheel loads, deflections, contact velocities, the heading and the drawbar's pull of
-        the current state: what :meth:`_apply_forces` finds, without the forces (the next
-        sub-step computes those first); returns the sensor values it read."""
-        s = self.data.sensordata.tolist()
-        self._heading = self._heading_now()
-        self.fz, self.deflection, self.vx, self.vy = self._wheel_state()[:4]
-        if self.towed and not self._settling:
-            self.drawbar_n, self._drawbar_loss_w = self._drawbar(s)
-        return s
-
     def advance(self, h: float, hold_forward_speed: float | None = None, extra_damping: float = 0.0) -> None:
         """Move the state by h [s] in sub-steps. ``hold_forward_speed`` (settling only): keep the
         chassis' forward speed at that value; ``extra_damping`` [1/s]: damp every other chassis
@@ -870,10 +859,16 @@ class MultibodyTractor:
         d = self.data
         # the kinematics and sensors are current (see advance); the accelerometer is the last
         # sub-step's (the acceleration stage runs in mj_step2)
-        self._refresh_state()
-        t = self._tables
-        self._kern.body_outputs(self._arrays[0], self._arrays[1], t.IO, t.PO, t.out, t.values)
-        out = dict(zip(self._kern.OUTPUT_NAMES, t.values.tolist()))
+        k, t = self._kern, self._tables
+        shift_x, shift_y, still = self._ground_inputs()
+        k.observe_state(self._arrays[0], self._arrays[1], t.I, t.P, t.left, t.right, t.given, shift_x, shift_y,
+                        still, t.IO, t.PO, t.out, t.values)
+        o = t.out.tolist()
+        self._heading = (o[k.O_HEADING_X], o[k.O_HEADING_Y])
+        self.fz, self.deflection, self.vx, self.vy = self._unpack(o)[:4]
+        if self.towed and not self._settling:
+            self.drawbar_n, self._drawbar_loss_w = self._drawbar(self._arrays[0].tolist())
+        out = dict(zip(k.OUTPUT_NAMES, t.values.tolist()))
         out["mechanical_energy_j"] = float(d.energy[0] + d.energy[1])
         # the tractor's own: a towed mass's kinetic energy is the towing load's to report
         out["kinetic_energy_j"] = float(d.energy[1]) - self.towed_kinetic_energy()

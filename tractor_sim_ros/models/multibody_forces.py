@@ -51,7 +51,8 @@ P_RADIUS, P_K, P_C, P_COS_BETA, P_SIN_BETA, P_PRELOAD, P_DAMPER, P_GRID, P_DAMPI
 # tyre dampers' power, the ground's power, the cabin dampers' power, the damped joints' power
 O_FZ, O_DEFLECTION, O_VX, O_VY, O_HX, O_HY, O_HEIGHT = 0, 4, 8, 12, 16, 20, 24
 O_TYRE_W, O_GROUND_W, O_CABIN_W, O_JOINTS_W = 28, 29, 30, 31
-OUT_SIZE = 32
+O_HEADING_X, O_HEADING_Y = 32, 33              # (observe_state: the chassis heading)
+OUT_SIZE = 34
 # IO (int64), the outputs' indices: sensors (wheel spin axes, chassis position, quaternion,
 # velocity, angular velocity, the cabin accelerometer), qpos of the left kingpin, the front
 # axle's heave and roll, the cabin's first coordinate; PO (float64): g sin and g cos of the slope
@@ -381,6 +382,16 @@ def advance(mj_step1, mj_step2, model_ptr, data_ptr, n, dt, fixed, s, qpos, qvel
     if levelling_tau_s > 0.0:
         reference = qpos_spring[heave_q] - qpos[heave_q] * (n * dt) / levelling_tau_s
         qpos_spring[heave_q] = reference if reference < 0.0 else 0.0      # Python's min(0.0, reference)
+
+
+@compiled
+def observe_state(s, qpos, I, P, left, right, given, shift_x, shift_y, still_ground, IO, PO, out, values):
+    """The current state's wheel states (:func:`wheel_states`, into ``out``), the chassis heading
+    (``out[O_HEADING_X]``, ``out[O_HEADING_Y]``) and the body outputs (:func:`body_outputs`,
+    into ``values``): what models.multibody.MultibodyTractor.observe needs, in one call."""
+    wheel_states(s, I, P, left, right, given, shift_x, shift_y, still_ground, out)
+    out[O_HEADING_X], out[O_HEADING_Y] = chassis_heading(s, IO[IO_CQUAT])
+    body_outputs(s, qpos, IO, PO, out, values)
 
 
 class ForceTables:
