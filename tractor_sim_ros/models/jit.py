@@ -63,22 +63,19 @@ def compiled(fn):
 
 
 def mujoco_steps():
-    """MuJoCo's ``mj_step1`` and ``mj_step2`` from the library the mujoco package loaded, as
-    ctypes functions of two addresses (``MjModel._address``, ``MjData._address``), which
-    compiled code can call. Passed to it as arguments, so its cached machine code holds no
-    address of this process."""
-    import ctypes
+    """MuJoCo's ``mj_step1`` and ``mj_step2`` for compiled code: the library the mujoco package
+    loaded, made visible to numba's linker, and the two functions declared by name with their
+    arguments as addresses (``MjModel._address``, ``MjData._address``, as 64-bit integers). The
+    cached machine code refers to them by name, so it holds no address of this process."""
     import glob
+    import llvmlite.binding
     import mujoco
-    libraries = sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*")) +
-                       glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco*.dylib")) +
-                       glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "mujoco*.dll")))
+    from numba import types
+    here = os.path.dirname(mujoco.__file__)
+    libraries = sorted(glob.glob(os.path.join(here, "libmujoco.so*")) + glob.glob(os.path.join(here, "libmujoco*.dylib"))
+                       + glob.glob(os.path.join(here, "mujoco*.dll")))
     if not libraries:
         raise ImportError(f"no MuJoCo library next to {mujoco.__file__}")
-    library = ctypes.CDLL(libraries[0])
-    steps = []
-    for name in ("mj_step1", "mj_step2"):
-        fn = getattr(library, name)
-        fn.argtypes, fn.restype = [ctypes.c_uint64, ctypes.c_uint64], None     # the addresses, as integers
-        steps.append(fn)
-    return tuple(steps)
+    llvmlite.binding.load_library_permanently(libraries[0])
+    signature = types.void(types.uint64, types.uint64)
+    return types.ExternalFunction("mj_step1", signature), types.ExternalFunction("mj_step2", signature)

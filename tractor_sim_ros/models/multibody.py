@@ -758,8 +758,7 @@ class MultibodyTractor:
         towed = t.towed
         if self.towed:
             towed[k.TOWED_K], towed[k.TOWED_C], towed[k.TOWED_FORCE] = self.drawbar_k, self.drawbar_c, self.towed_n
-        step1, step2 = k.MUJOCO_STEPS
-        k.advance(step1, step2, self._model_address, self._data_address, n, self.substep_s, self.fixed, s, qpos,
+        k.advance(self._model_address, self._data_address, n, self.substep_s, self.fixed, s, qpos,
                   qvel, xf, qf, self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given,
                   t.IO, self.steer_rad, self.pull_n, towed, t.IT, t.gen, t.out, acc, self._qpos_spring,
                   self._axle_q[0], self.levelling_tau_s)

@@ -14,7 +14,7 @@ CPython does. ``math.hypot`` is the exception (CPython has its own algorithm): :
 is that algorithm, compiled.
 
 :func:`advance` runs a macro step's sub-steps in one call, MuJoCo's ``mj_step1``/``mj_step2``
-included (through ctypes, on the model's and data's addresses): the Python loop around them had
+included (called by name, on the model's and data's addresses): the Python loop around them had
 cost more than the forces.
 
 Inputs are MuJoCo's arrays (``sensordata``, ``qpos``, ``qvel``, ``xfrc_applied``,
@@ -31,8 +31,8 @@ import numpy as np
 from .field import FlatField, _TwoTrackGrid, grid_height_and_slope
 from .jit import compiled, mujoco_steps
 
-#: MuJoCo's mj_step1 and mj_step2 as ctypes functions (for :func:`advance`)
-MUJOCO_STEPS = mujoco_steps()
+#: MuJoCo's mj_step1 and mj_step2, for :func:`advance` (models.jit.mujoco_steps)
+MJ_STEP1, MJ_STEP2 = mujoco_steps()
 
 #: How the ground under a wheel is found (``I[I_SURFACE]``): level (h = 0), the bilinear
 #: two-track grid of models.field (``left``/``right``), or heights and slopes the caller gives
@@ -346,13 +346,13 @@ A_RIDE_LOSS, A_GROUND_WORK, A_DISTANCE, A_DRAWBAR_LOSS, A_HEADING_X, A_HEADING_Y
 
 
 @compiled
-def advance(mj_step1, mj_step2, model_ptr, data_ptr, n, dt, fixed, s, qpos, qvel, xf, qf, ctrl, table, I, P,
+def advance(model_ptr, data_ptr, n, dt, fixed, s, qpos, qvel, xf, qf, ctrl, table, I, P,
             gen_k, gen_c, rear_j, left, right, given, IO, steer_rad, pull_n, towed, IT, gen, out, acc, qpos_spring,
             heave_q, levelling_tau_s):
     """``n`` sub-steps of ``dt`` [s] (models.multibody.MultibodyTractor.advance, compiled): in
     each, the forces of :func:`apply_forces` at its start (with the towed body's drawbar
     ``F = k (x_hitch - x_t) + c (v_hitch - v_t)``), then MuJoCo's ``mj_step2`` and ``mj_step1``
-    (called through ctypes on the model's and data's addresses); integrated into ``acc``: the
+    (called on the model's and data's addresses); integrated into ``acc``: the
     dissipation of the tyre, cabin and joint dampers and the ground's work (at each sub-step's
     start), the drawbar damper's, the distance along the heading. Then the front suspension's
     levelling over the ``n dt`` (models.multibody.MultibodyTractor.level: the jacks' spring
@@ -374,8 +374,8 @@ def advance(mj_step1, mj_step2, model_ptr, data_ptr, n, dt, fixed, s, qpos, qvel
         acc[A_GROUND_WORK] += out[O_GROUND_W] * dt
         if towed[TOWED_ON] != 0.0:
             acc[A_DRAWBAR_LOSS] += acc[A_DRAWBAR_W] * dt
-        mj_step2(model_ptr, data_ptr)
-        mj_step1(model_ptr, data_ptr)
+        MJ_STEP2(model_ptr, data_ptr)
+        MJ_STEP1(model_ptr, data_ptr)
         forward = 0.0 if fixed else qvel[0] * hx + qvel[1] * hy
         acc[A_DISTANCE] += forward * dt
         acc[A_HEADING_X], acc[A_HEADING_Y] = hx, hy
