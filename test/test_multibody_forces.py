@@ -6,10 +6,12 @@
 * the three ways the kernels find the ground give one surface: a field of the Field protocol
   alone (heights and slopes from its Python methods) drives the tractor exactly as the gridded
   field it wraps (looked up in the kernels), settling included;
-* the grid look-up by hand: bilinear inside, held and level beyond the ends.
+* the grid look-up by hand: bilinear inside, held and level beyond the ends;
+* the compiled hypot (the chassis heading's norm) rounds as CPython's math.hypot.
 """
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -116,3 +118,15 @@ def test_the_gridded_fields_methods_are_the_compiled_look_up():
     for x, y in [(0.0, 0.0), (12.345, 0.4), (49.99, -0.97), (60.0, 2.0), (-1.0, -3.0)]:
         assert field.height_and_slope(x, y) == grid_height_and_slope(x, y, *field.grid_lookup())
         assert (field.height(x, y), field.slope(x, y)) == field.height_and_slope(x, y)
+
+
+def test_the_compiled_hypot_rounds_as_cpythons():
+    rng = np.random.default_rng(11)
+    x = rng.normal(size=200_000)
+    y = rng.normal(size=200_000) * rng.choice([1e-9, 1e-3, 1.0, 1e3], size=200_000)
+    pairs = list(zip(x.tolist(), y.tolist())) + [
+        (0.0, 0.0), (-0.0, 3.0), (3.0, 4.0), (1e-320, 3e-321), (1e300, 1e300), (math.inf, math.nan),
+        (math.nan, 1.0), (-math.inf, 2.0), (5e-324, 0.0)]
+    for a, b in pairs:
+        got, want = kernels.hypot(a, b), math.hypot(a, b)
+        assert got == want or (math.isnan(got) and math.isnan(want)), (a, b, got, want)

@@ -76,6 +76,15 @@ def mujoco_steps():
                        + glob.glob(os.path.join(here, "mujoco*.dll")))
     if not libraries:
         raise ImportError(f"no MuJoCo library next to {mujoco.__file__}")
+    if numba.config.DISABLE_JIT:        # run as Python: the same functions through ctypes
+        import ctypes
+        library = ctypes.CDLL(libraries[0])
+        steps = []
+        for name in ("mj_step1", "mj_step2"):
+            fn = getattr(library, name)
+            fn.argtypes, fn.restype = [ctypes.c_uint64, ctypes.c_uint64], None
+            steps.append(fn)
+        return tuple(steps)
     llvmlite.binding.load_library_permanently(libraries[0])
     signature = types.void(types.uint64, types.uint64)
     return types.ExternalFunction("mj_step1", signature), types.ExternalFunction("mj_step2", signature)
