@@ -498,6 +498,7 @@ class MultibodyTractor:
             self._tables.set_towed(x0=self._towed_x0, hitch_sensors=(self.s_hitch_pos.start, self.s_hitch_vel.start),
                                    q=self._towed_q, dof=self._towed_dof, body=int(self.towed_body))
         mujoco.mj_forward(m, self.data)
+        self._compile()
 
     def set_towed_mass(self, mass_kg: float) -> None:
         """The towed mass m_t [kg] (>= 0; a trailer): the towed body's mass (at least
@@ -746,11 +747,26 @@ class MultibodyTractor:
             self.distance_m += self.forward_speed() * self.substep_s
         self.level(n * self.substep_s)
 
+    def _call_advance(self, n: int, table: np.ndarray, acc: np.ndarray, steer_rad: float, pull_n: float,
+                      levelling_tau_s: float) -> None:
+        k, t = self._kern, self._tables
+        s, qpos, qvel, xf, qf = self._arrays
+        # the scalars as the types compiled for (an int from a file would compile another version)
+        k.advance(self._model_address, self._data_address, n, float(self.substep_s), bool(self.fixed), s, qpos, qvel,
+                  xf, qf, self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given, t.IO,
+                  steer_rad, pull_n, t.towed, t.IT, t.gen, t.out, acc, self._qpos_spring, int(self._axle_q[0]),
+                  levelling_tau_s)
+
+    def _compile(self) -> None:
+        """Compile (or load from the cache) the compiled sub-steps now, not in the first macro
+        step: the first compile on a machine takes seconds, longer than a lockstep tick may. A
+        call of no sub-step without levelling: nothing moves."""
+        self._call_advance(0, np.zeros((11, 4)), np.zeros(8), 0.0, 0.0, 0.0)
+
     def _advance_compiled(self, n: int, table: np.ndarray) -> None:
         """The sub-steps of :meth:`advance` in one compiled call (models.multibody_forces.advance):
         the same forces, integrals and MuJoCo steps, in the same order, as its Python loop."""
         k, t = self._kern, self._tables
-        s, qpos, qvel, xf, qf = self._arrays
         acc = t.acc
         acc[k.A_RIDE_LOSS], acc[k.A_GROUND_WORK] = self.ride_loss_j, self.ground_work_j
         acc[k.A_DISTANCE], acc[k.A_DRAWBAR_LOSS] = self.distance_m, self.drawbar_loss_j
@@ -758,10 +774,7 @@ class MultibodyTractor:
         towed = t.towed
         if self.towed:
             towed[k.TOWED_K], towed[k.TOWED_C], towed[k.TOWED_FORCE] = self.drawbar_k, self.drawbar_c, self.towed_n
-        k.advance(self._model_address, self._data_address, n, self.substep_s, self.fixed, s, qpos,
-                  qvel, xf, qf, self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given,
-                  t.IO, self.steer_rad, self.pull_n, towed, t.IT, t.gen, t.out, acc, self._qpos_spring,
-                  self._axle_q[0], self.levelling_tau_s)
+        self._call_advance(n, table, acc, float(self.steer_rad), float(self.pull_n), float(self.levelling_tau_s))
         a = acc.tolist()
         self.ride_loss_j, self.ground_work_j = a[k.A_RIDE_LOSS], a[k.A_GROUND_WORK]
         self.distance_m, self.drawbar_loss_j = a[k.A_DISTANCE], a[k.A_DRAWBAR_LOSS]
