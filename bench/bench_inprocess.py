@@ -2,7 +2,7 @@
 tightly coupled reference (RK4 at 1 ms; for the 3-D tractor, tractor.reference3d), with the
 co-simulation error against the reference. ``--scenario config/scenarios/plough_3d.yaml`` for 3-D.
 ``--breakdown`` times where a macro step goes instead: each component's step, the master's bus
-merge and log, and for the 3-D body its Python sub-step forces and MuJoCo's own stepping.
+merge and log, and for the 3-D body its compiled sub-steps and MuJoCo's own stepping.
 
 Prints real-time factor = simulated time / wall time. Run: `make bench` or
 `.venv/bin/python bench/bench_inprocess.py [--repeat N] [--scenario PATH]`.
@@ -69,8 +69,9 @@ def mujoco_stepping_us(tractor, macro_steps: int = 1000) -> float:
 
 def breakdown(scenario) -> None:
     """Print where a macro step goes [us per macro step]: each component's ``step``, the rest
-    of the master loop (bus merge, log), and for a 3-D body its Python sub-step forces and
-    MuJoCo's stepping alone; with what the run's real-time factor would be without each piece."""
+    of the master loop (bus merge, log), and for a 3-D body its compiled sub-steps (forces and
+    MuJoCo, models.multibody_forces.advance) and MuJoCo's stepping alone; with what the run's
+    real-time factor would be with a body that cost only MuJoCo's stepping."""
     totals: dict[str, float] = {}
     instances: dict[str, object] = {}
     with contextlib.ExitStack() as stack:
@@ -78,15 +79,14 @@ def breakdown(scenario) -> None:
             stack.enter_context(timed(e.cls, "step", totals, e.name, instances))
         try:
             from tractor_sim_ros.models.multibody import MultibodyTractor
-            # the run's sub-steps, not the settling at the start (outside every step)
-            stack.enter_context(timed(MultibodyTractor, "_apply_forces", totals, "python_forces",
-                                      when=lambda body: not body._settling))
+            stack.enter_context(timed(MultibodyTractor, "_advance_compiled", totals, "sub_steps"))
         except ImportError:                 # no MuJoCo: a 1-D scenario still runs
             pass
         co = run_cosimulation(scenario)
     steps = int(round(scenario.duration_s / scenario.step_s))
     wall = co.results["wall_s"]
     per_step = lambda seconds: seconds / steps * 1e6          # noqa: E731
+    rtf = lambda us: scenario.duration_s / (us * steps * 1e-6)    # noqa: E731
     components = sum(totals[e.name] for e in scenario.entries)
     print(f"breakdown over {steps} macro steps: {per_step(wall):.1f} us per step, "
           f"real-time factor {scenario.duration_s / wall:.1f}x")
@@ -95,14 +95,11 @@ def breakdown(scenario) -> None:
     print(f"  {'master loop':14s} {per_step(wall - components):7.1f} us  {(wall - components) / wall:5.1%}"
           "   (bus merge, log, timing wrappers)")
     tractor = getattr(instances.get("body"), "tractor", None)
-    if totals.get("python_forces") and tractor is not None:
-        forces = per_step(totals["python_forces"])
+    if totals.get("sub_steps") and tractor is not None:
+        sub_steps = per_step(totals["sub_steps"])
         stepping = mujoco_stepping_us(tractor)
-        print(f"  of the body: the Python forces of its sub-steps {forces:.1f} us, "
+        print(f"  of the body: its compiled sub-steps (forces and MuJoCo) {sub_steps:.1f} us, "
               f"MuJoCo's stepping alone {stepping:.1f} us")
-        floor = per_step(wall) - forces
-        rtf = lambda us: scenario.duration_s / (us * steps * 1e-6)    # noqa: E731
-        print(f"  without the Python sub-step forces the step would be {floor:.1f} us ({rtf(floor):.0f}x)")
         bare = per_step(wall - totals["body"]) + stepping
         print(f"  with a body that costs only MuJoCo's stepping, {bare:.1f} us ({rtf(bare):.0f}x)")
 

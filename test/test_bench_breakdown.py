@@ -53,29 +53,8 @@ def test_breakdown_of_the_3d_tractor_adds_up():
               for name in COMPONENTS + ("master loop",)}
     # the pieces are the step: components timed inside it, the master loop the remainder
     assert sum(pieces.values()) == pytest.approx(total, abs=0.1 * len(pieces))
-    forces, stepping = (float(x) for x in re.search(
-        r"the Python forces of its sub-steps ([\d.]+) us, MuJoCo's stepping alone ([\d.]+) us", text).groups())
-    assert 0.0 < forces < pieces["body"] and 0.0 < stepping
-    without = float(re.search(r"without the Python sub-step forces the step would be ([\d.]+) us", text).group(1))
-    assert without == pytest.approx(total - forces, abs=0.2)
+    sub_steps, stepping = (float(x) for x in re.search(
+        r"its compiled sub-steps \(forces and MuJoCo\) ([\d.]+) us, MuJoCo's stepping alone ([\d.]+) us", text).groups())
+    assert 0.0 < sub_steps < pieces["body"] and 0.0 < stepping
     bare = float(re.search(r"with a body that costs only MuJoCo's stepping, ([\d.]+) us", text).group(1))
     assert bare == pytest.approx(total - pieces["body"] + stepping, abs=0.3)
-
-
-def test_the_timing_wrapper_counts_only_the_calls_it_is_told_to():
-    timed = _bench_module().timed
-
-    class Thing:
-        counted = False
-
-        def step(self):
-            return None
-
-    totals = {}
-    thing = Thing()
-    with timed(Thing, "step", totals, "thing", when=lambda self: self.counted):
-        thing.step()
-        assert totals["thing"] == 0.0
-        thing.counted = True
-        thing.step()
-    assert totals["thing"] > 0.0

@@ -4,6 +4,7 @@ they answer `ros2 param get` (declared on the node)."""
 
 import os
 
+import numpy as np
 import pytest
 
 from conftest import SCENARIOS
@@ -59,11 +60,14 @@ def test_bad_nested_parameters_are_named(arg, message):
 
 # ----------------------------------------------------------------------------- during a run
 def _rtf(ticks, t_from, t_to):
-    """Simulated over wall time between the first /clock ticks at or after t_from and t_to [s]."""
-    wa, ta = next((w, t) for w, t in ticks if t >= t_from)
-    wb, tb = next((w, t) for w, t in ticks if t >= t_to)
-    assert tb - ta > 1.0, (ta, tb)          # a window long enough to measure
-    return (tb - ta) / (wb - wa)
+    """Simulated over wall time of the /clock ticks from t_from to t_to [s]: the least-squares
+    slope of the simulated time against the wall time they were received at. (Two ticks' times
+    alone measure the subscriber's delays too: one tick taken late on a busy machine, 0.4 s at
+    the start of the window, had read a paced RTF of 1 as 1.15.)"""
+    window = [(w, t) for w, t in ticks if t_from <= t <= t_to]
+    assert window and window[-1][1] - window[0][1] > 1.0, window[:1] + window[-1:]   # long enough to measure
+    wall, sim = np.array(window).T
+    return float(np.polyfit(wall - wall[0], sim, 1)[0])
 
 
 def test_ros2_param_set_refuses_read_once_parameters_and_rtf_changes_live(tmp_path):
