@@ -58,3 +58,22 @@ def test_breakdown_of_the_3d_tractor_adds_up():
     assert 0.0 < sub_steps < pieces["body"] and 0.0 < stepping
     bare = float(re.search(r"with a body that costs only MuJoCo's stepping, ([\d.]+) us", text).group(1))
     assert bare == pytest.approx(total - pieces["body"] + stepping, abs=0.3)
+
+
+def test_the_timing_wrapper_counts_only_the_calls_it_is_told_to():
+    timed = _bench_module().timed
+
+    class Thing:
+        counted = False
+
+        def step(self):
+            return None
+
+    totals = {}
+    thing = Thing()
+    with timed(Thing, "step", totals, "thing", when=lambda self: self.counted):
+        thing.step()
+        assert totals["thing"] == 0.0
+        thing.counted = True
+        thing.step()
+    assert totals["thing"] > 0.0
