@@ -27,6 +27,7 @@ Integrals use the trapezoidal rule on the logged samples over [0, T].
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -114,11 +115,14 @@ class TimeSeries:
         self.t = np.zeros(steps + 1)
         self.data = np.full((steps + 1, len(signals)), np.nan)
         self.rows = 0
+        # every logged value of a bus in one C-level call (a tuple; a 1-tuple for one signal)
+        pick = operator.itemgetter(*signals) if signals else (lambda bus: ())
+        self._values = pick if len(signals) != 1 else (lambda bus: (pick(bus),))
 
     def record(self, t: float, bus: dict[str, float]) -> None:
         k = self.rows
         self.t[k] = t
-        self.data[k] = [bus[name] for name in self.signals]
+        self.data[k] = self._values(bus)
         self.rows = k + 1
 
     def as_dict(self) -> Series:

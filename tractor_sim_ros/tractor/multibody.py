@@ -16,6 +16,8 @@ Where the cut is (the design's node split kept):
 
 from __future__ import annotations
 
+import operator
+
 import numpy as np
 
 from ..cosim.component import Component
@@ -286,6 +288,7 @@ class MultibodyBodyComponent(Component):
         "dfy_dfz_{wheel}", "vx_op_{wheel}_m_s", "vy_op_{wheel}_m_s", "fz_op_{wheel}_n"))
 
     _FORCE_NAMES = tuple(name for keys in _FORCE_KEYS for name in keys)
+    _forces_of = staticmethod(operator.itemgetter(*_FORCE_NAMES))       # their values in one C-level call
 
     def _wheel_forces(self, bus) -> WheelForces:
         """The tyre node's per-wheel expansions from the bus (rows of one table over WHEELS,
@@ -293,7 +296,7 @@ class MultibodyBodyComponent(Component):
         minus the operating point the tyre used."""
         dw_front = wheel_speed_now(bus, "front") - bus[wheel_op_name("front")]
         dw_rear = wheel_speed_now(bus, "rear") - bus[wheel_op_name("rear")]
-        values = [bus[k] for k in self._FORCE_NAMES]
+        values = list(self._forces_of(bus))
         values += [dw_front if AXLE_OF[w] == "front" else dw_rear for w in WHEELS]
         return WheelForces.from_table(np.array(values, dtype=float).reshape(11, 4))
 
@@ -358,7 +361,8 @@ class Tyre3dComponent(Component):
             self._kinds = next(iter(kinds))
             self._params = np.array([self.wheels[w].params for w in WHEELS], dtype=float)
             self._values = np.zeros(tyre3d_forces.SIZE)
-            self._state_names = tuple(n for _, wheels, _ in self._AXLE_KEYS for _, keys, _ in wheels for n in keys)
+            self._states_of = operator.itemgetter(
+                *(n for _, wheels, _ in self._AXLE_KEYS for _, keys, _ in wheels for n in keys))
             self._output_names = (SPEED_OP,) + tuple(
                 n for _, wheels, axle_keys in self._AXLE_KEYS for names in ([o for _, _, outs in wheels for o in outs],
                                                                            axle_keys) for n in names)
@@ -388,7 +392,7 @@ class Tyre3dComponent(Component):
     def _outputs(self, bus) -> dict[str, float]:
         if not self._compiled:
             return self._outputs_python(bus)
-        states = np.array([bus[n] for n in self._state_names], dtype=float).reshape(4, 4)
+        states = np.array(self._states_of(bus), dtype=float).reshape(4, 4)
         self._axle_outputs(states, wheel_speed_now(bus, "front"), wheel_speed_now(bus, "rear"),
                            bus["vehicle_speed_m_s"], self._params, self._kinds[0], self._kinds[1], self._slope,
                            self.v0, self._values)
