@@ -79,7 +79,9 @@ def breakdown(scenario) -> None:
             stack.enter_context(timed(e.cls, "step", totals, e.name, instances))
         try:
             from tractor_sim_ros.models.multibody import MultibodyTractor
-            stack.enter_context(timed(MultibodyTractor, "_advance_compiled", totals, "sub_steps"))
+            # the run's sub-steps, not the settling at the start (outside every step)
+            stack.enter_context(timed(MultibodyTractor, "_call_advance", totals, "sub_steps",
+                                      when=lambda body: not body._settling))
         except ImportError:                 # no MuJoCo: a 1-D scenario still runs
             pass
         co = run_cosimulation(scenario)

@@ -639,29 +639,27 @@ class MultibodyTractor:
         return self._kern.chassis_heading(self._arrays[0], self.s_cquat.start)
 
     # ------------------------------------------------------------------ forces of one sub-step
-    def _ground_inputs(self) -> tuple[float, float, bool]:
-        """What the kernels need of the ground beyond the field's tables: the shift and the
-        still-ground flag while settling (the ground under each wheel taken where it will be at
-        t0), and for a field of the Field protocol alone its heights and slopes under the
-        wheels, evaluated here in Python (into the tables' ``given``)."""
+    def _ground_inputs(self) -> bool:
+        """What the kernels need of the ground beyond the field's tables: for a field of the
+        Field protocol alone, its heights and slopes under the wheels, evaluated here in Python
+        (into the tables' ``given``); returns the still-ground flag (settling on a rough field:
+        the ground under each wheel where it will be at t0)."""
         t = self._tables
         if t.surface_kind == self._kern.SURFACE_GIVEN:
             s = self._arrays[0].tolist()
             p0 = self.s_pos.start
             for i in range(4):
                 t.given[i], t.given[4 + i] = self._surface(s[p0 + 3 * i], s[p0 + 3 * i + 1])
-        if self._still_ground:
-            q = self._arrays[1]
-            return float(q[0]), float(q[1]), True
-        return 0.0, 0.0, False
+        return self._still_ground
 
     def _wheel_state(self):
         """Per wheel (lists of 4) at the current state: normal load Fz (the tyre spring-damper on
         the deflection over the field), deflection, contact velocity along/across the heading,
         heading (hx, hy), centre height over the ground (models.multibody_forces.wheel_states)."""
-        t = self._tables
-        shift_x, shift_y, still = self._ground_inputs()
-        self._kern.wheel_states(self._arrays[0], t.I, t.P, t.left, t.right, t.given, shift_x, shift_y, still, t.out)
+        t, q = self._tables, self._arrays[1]
+        still = self._ground_inputs()
+        self._kern.wheel_states(self._arrays[0], t.I, t.P, t.left, t.right, t.given, float(q[0]), float(q[1]), still,
+                                t.out)
         return self._unpack(t.out.tolist())
 
     def _unpack(self, o: list):
@@ -681,120 +679,99 @@ class MultibodyTractor:
         return np.array([f.fx, f.fy, f.dfx_dv, f.dfx_dw, f.dfx_dfz, f.dfy_dvy, f.dfy_dfz, f.vx_op, f.vy_op, f.fz_op,
                          f.dw], dtype=float)
 
-    def _apply_forces(self, table: np.ndarray | None = None) -> None:
-        """The forces of one sub-step at the current positions and velocities (module doc;
-        models.multibody_forces.apply_forces): tyre normal forces, the tyre node's expanded
-        forces at the contact points (``table``: :meth:`force_table`, built from ``self.forces``
-        when not given), the pull, the cabin mounts, the towed mass' drawbar, the steering command."""
-        d = self.data
-        s, qpos, qvel, xf, qf = self._arrays
-        if table is None:
-            table = self.force_table()
-        hd = self._heading_now()
-        self._heading = hd
-        if self._settling:
-            # the only generalised forces applied are the cabin mounts' (settle's damping of the
-            # other dofs is added after this and cleared here): the rest of qfrc_applied stays 0
-            qf[:] = 0.0
-        t = self._tables
-        shift_x, shift_y, still = self._ground_inputs()
-        self._kern.apply_forces(s, qpos, qvel, xf, qf, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right,
-                             t.given, shift_x, shift_y, still, hd[0], hd[1], self.pull_n, t.gen, t.out)
-        o = t.out.tolist()
-        self._cabin_damping_w, self._joints_w = o[self._kern.O_CABIN_W], o[self._kern.O_JOINTS_W]
-        self.fz, self.deflection, self.vx, self.vy = self._unpack(o)[:4]
-        if self.towed:
-            if self._settling:          # settling: the towed force straight at the hitch
-                xf[self.hitch_body, 0] -= self.towed_n
-            else:                       # the drawbar between the hitch and the towed body
-                pull, loss = self._drawbar(s.tolist())
-                self.drawbar_n, self._drawbar_loss_w = pull, loss
-                xf[self.hitch_body, 0] -= pull
-                xf[self.towed_body, 0] = pull - self.towed_n
-        d.ctrl[0] = self.steer_rad
-
-    def advance(self, h: float, hold_forward_speed: float | None = None, extra_damping: float = 0.0) -> None:
-        """Move the state by h [s] in sub-steps. ``hold_forward_speed`` (settling only): keep the
-        chassis' forward speed at that value; ``extra_damping`` [1/s]: damp every other chassis
-        velocity (settling only)."""
-        mj, m, d = self.mj, self.model, self.data
-        n = max(1, int(round(h / self.substep_s)))
-        table = self.force_table()          # the tyre node's expansions hold over h
-        if not self._settling and hold_forward_speed is None and not extra_damping and \
-                self._tables.surface_kind != self._kern.SURFACE_GIVEN:
-            self._advance_compiled(n, table)          # levelling included
-            return
-        # invariant: the position and velocity stages (mj_step1: kinematics, sensors) are
-        # current for the state in ``data``, so each sub-step computes its forces first
-        for _ in range(n):
-            self._apply_forces(table)
-            if extra_damping:
-                d.qfrc_applied[2:] -= extra_damping * self._mass_scale[2:] * d.qvel[2:]
-            if not self._settling:
-                # what the sub-step's dampers dissipate, at its start: tyres, cabin mounts, joints
-                # (front axle, kingpins: MuJoCo's qfrc_damper of the velocity stage), the drawbar
-                self.ride_loss_j += (self._tyre_damping_w + self._cabin_damping_w + self._joints_w) * self.substep_s
-                self.ground_work_j += self._ground_w * self.substep_s
-                if self.towed:
-                    self.drawbar_loss_j += self._drawbar_loss_w * self.substep_s
-            mj.mj_step2(m, d)
-            if hold_forward_speed is not None:
-                d.qvel[0] = hold_forward_speed
-                d.qvel[1] = 0.0
-                if self.towed:
-                    d.qvel[self._towed_dof] = hold_forward_speed
-            mj.mj_step1(m, d)
-            self.distance_m += self.forward_speed() * self.substep_s
-        self.level(n * self.substep_s)
-
-    def _call_advance(self, n: int, table: np.ndarray, acc: np.ndarray, steer_rad: float, pull_n: float,
-                      levelling_tau_s: float) -> None:
-        k, t = self._kern, self._tables
-        s, qpos, qvel, xf, qf = self._arrays
-        # the scalars as the types compiled for (an int from a file would compile another version)
-        k.advance(self._model_address, self._data_address, n, float(self.substep_s), bool(self.fixed), s, qpos, qvel,
-                  xf, qf, self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given, t.IO,
-                  steer_rad, pull_n, t.towed, t.IT, t.gen, t.out, acc, self._qpos_spring, int(self._axle_q[0]),
-                  levelling_tau_s)
-
-    def _compile(self) -> None:
-        """Compile (or load from the cache) the compiled sub-steps now, not in the first macro
-        step: the first compile on a machine takes seconds, longer than a lockstep tick may. A
-        call of no sub-step without levelling: nothing moves."""
-        self._call_advance(0, np.zeros((11, 4)), np.zeros(8), 0.0, 0.0, 0.0)
-
-    def _advance_compiled(self, n: int, table: np.ndarray) -> None:
-        """The sub-steps of :meth:`advance` in one compiled call (models.multibody_forces.advance):
-        the same forces, integrals and MuJoCo steps, in the same order, as its Python loop."""
+    def _prepare(self) -> np.ndarray:
+        """The tables' per-call inputs from the state of this object: the integrals so far and
+        the towed body's drawbar; returns ``acc`` (models.multibody_forces.advance)."""
         k, t = self._kern, self._tables
         acc = t.acc
         acc[k.A_RIDE_LOSS], acc[k.A_GROUND_WORK] = self.ride_loss_j, self.ground_work_j
         acc[k.A_DISTANCE], acc[k.A_DRAWBAR_LOSS] = self.distance_m, self.drawbar_loss_j
         acc[k.A_DRAWBAR], acc[k.A_DRAWBAR_W] = self.drawbar_n, self._drawbar_loss_w
-        towed = t.towed
         if self.towed:
+            towed = t.towed
             towed[k.TOWED_K], towed[k.TOWED_C], towed[k.TOWED_FORCE] = self.drawbar_k, self.drawbar_c, self.towed_n
-        self._call_advance(n, table, acc, float(self.steer_rad), float(self.pull_n), float(self.levelling_tau_s))
-        a = acc.tolist()
+        return acc
+
+    def _collect(self) -> None:
+        """This object's state from the tables after a kernel call: the integrals, the heading
+        and the drawbar of the last force evaluation, the wheel states and powers it found."""
+        k, t = self._kern, self._tables
+        a = t.acc.tolist()
         self.ride_loss_j, self.ground_work_j = a[k.A_RIDE_LOSS], a[k.A_GROUND_WORK]
         self.distance_m, self.drawbar_loss_j = a[k.A_DISTANCE], a[k.A_DRAWBAR_LOSS]
-        self._heading = (a[k.A_HEADING_X], a[k.A_HEADING_Y])
-        if self.towed:
+        if self.towed and not self._settling:
             self.drawbar_n, self._drawbar_loss_w = a[k.A_DRAWBAR], a[k.A_DRAWBAR_W]
         o = t.out.tolist()
         self._cabin_damping_w, self._joints_w = o[k.O_CABIN_W], o[k.O_JOINTS_W]
         self.fz, self.deflection, self.vx, self.vy = self._unpack(o)[:4]
 
+    def _apply_forces(self, table: np.ndarray | None = None) -> None:
+        """The forces of one sub-step at the current positions and velocities, without stepping
+        (module doc; models.multibody_forces.apply_forces): tyre normal forces, the tyre node's
+        expanded forces at the contact points (``table``: :meth:`force_table` when not given),
+        the pull, the cabin mounts, the towed mass' drawbar, the steering command."""
+        k, t = self._kern, self._tables
+        s, qpos, qvel, xf, qf = self._arrays
+        self._heading = self._heading_now()
+        acc = self._prepare()
+        still = self._ground_inputs()
+        k.apply_forces(s, qpos, qvel, xf, qf, self._ctrl, self.force_table() if table is None else table, t.I, t.P,
+                       t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given, still, self._heading[0], self._heading[1],
+                       float(self.pull_n), float(self.steer_rad), t.towed, t.IT, self._settling, t.gen, t.out, acc)
+        self._collect()
+
+    def advance(self, h: float, hold_forward_speed: float | None = None, extra_damping: float = 0.0) -> None:
+        """Move the state by h [s] in sub-steps (models.multibody_forces.advance: the forces of
+        each sub-step at its start, MuJoCo's step, the dissipation integrals, then the levelling).
+        ``hold_forward_speed`` (settling only): keep the chassis' forward speed at that value;
+        ``extra_damping`` [1/s]: damp every other chassis velocity (settling only)."""
+        n = max(1, int(round(h / self.substep_s)))
+        table = self.force_table()          # the tyre node's expansions hold over h
+        hold = hold_forward_speed is not None
+        speed = float(hold_forward_speed) if hold else 0.0
+        if self._tables.surface_kind != self._kern.SURFACE_GIVEN:
+            self._call_advance(n, table, speed, hold, float(extra_damping), float(self.levelling_tau_s))
+            return
+        # a field known only by its Python methods: its ground under the wheels before each sub-step
+        for _ in range(n):
+            self._ground_inputs()
+            self._call_advance(1, table, speed, hold, float(extra_damping), 0.0)
+        self.level(n * self.substep_s)
+
+    def _call_advance(self, n: int, table: np.ndarray, hold_speed: float, hold: bool, extra_damping: float,
+                      levelling_tau_s: float) -> None:
+        k, t = self._kern, self._tables
+        s, qpos, qvel, xf, qf = self._arrays
+        acc = self._prepare()
+        mass_scale = self._mass_scale if extra_damping else t.no_damping
+        # the scalars as the types compiled for (an int from a file would compile another version)
+        k.advance(self._model_address, self._data_address, n, float(self.substep_s), bool(self.fixed), s, qpos, qvel,
+                  xf, qf, self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given, t.IO,
+                  float(self.steer_rad), float(self.pull_n), t.towed, t.IT, t.gen, t.out, acc, self._qpos_spring,
+                  int(self._axle_q[0]), levelling_tau_s, bool(self._settling), bool(self._still_ground), hold,
+                  hold_speed, extra_damping, mass_scale)
+        self._heading = (float(acc[k.A_HEADING_X]), float(acc[k.A_HEADING_Y]))
+        self._collect()
+
+    def _compile(self) -> None:
+        """Compile (or load from the cache) the kernels now, not in the first macro step: the
+        first compile on a machine takes seconds, longer than a lockstep tick may. A call of
+        no sub-step without levelling: nothing moves."""
+        k, t = self._kern, self._tables
+        s, qpos, qvel, xf, qf = self._arrays
+        k.advance(self._model_address, self._data_address, 0, float(self.substep_s), bool(self.fixed), s, qpos, qvel,
+                  xf, qf, self._ctrl, np.zeros((11, 4)), t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right,
+                  t.given, t.IO, 0.0, 0.0, t.towed, t.IT, t.gen, t.out, np.zeros(8), self._qpos_spring,
+                  int(self._axle_q[0]), 0.0, False, False, False, 0.0, 0.0, t.no_damping)
+
     def level(self, h: float) -> None:
         """The front suspension's levelling valve over h [s]: oil moves into or out of the jacks
         until the axle is back at its ride height, ``d(springref)/dt = -q / tau`` (q: the axle's
         heave from the ride height; the jack force at the ride height then follows the load, with
-        the time constant tau). The jacks only push: the spring reference stays at or below 0."""
-        if self.levelling_tau_s <= 0.0:
-            return
-        m, adr = self.model, self._axle_q[0]
-        q = float(self.data.qpos[adr])
-        m.qpos_spring[adr] = min(0.0, float(m.qpos_spring[adr]) - q * h / self.levelling_tau_s)
+        the time constant tau). The jacks only push: the spring reference stays at or below 0
+        (models.multibody_forces.level)."""
+        self._kern.level(self._qpos_spring, self._arrays[1], int(self._axle_q[0]), float(h),
+                         float(self.levelling_tau_s))
 
     def forward_speed(self) -> float:
         """The chassis' speed along its heading [m/s] (at the driveline origin, the rear axle;
@@ -872,9 +849,9 @@ class MultibodyTractor:
         # the kinematics and sensors are current (see advance); the accelerometer is the last
         # sub-step's (the acceleration stage runs in mj_step2)
         k, t = self._kern, self._tables
-        shift_x, shift_y, still = self._ground_inputs()
-        k.observe_state(self._arrays[0], self._arrays[1], t.I, t.P, t.left, t.right, t.given, shift_x, shift_y,
-                        still, t.IO, t.PO, t.out, t.values)
+        still, q = self._ground_inputs(), self._arrays[1]
+        k.observe_state(self._arrays[0], q, t.I, t.P, t.left, t.right, t.given, float(q[0]), float(q[1]), still, t.IO,
+                        t.PO, t.out, t.values)
         o = t.out.tolist()
         self._heading = (o[k.O_HEADING_X], o[k.O_HEADING_Y])
         self.fz, self.deflection, self.vx, self.vy = self._unpack(o)[:4]

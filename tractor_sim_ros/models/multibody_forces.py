@@ -1,9 +1,11 @@
-"""The forces of one sub-step of the 3-D body (models.multibody), compiled with numba.
+"""The 3-D body's sub-steps and outputs (models.multibody), compiled with numba.
 
 These are the body's force laws, their only implementation: the tyre normal force over the
-ground, the tyre node's expanded forces at the contact points, the pull, the cabin mounts. They
-run 4 times per 10 ms macro step, which made them the largest cost of a 3-D run as Python
-(about 28 us a sub-step; compiled, about 5 us with the call). numba compiles them once per
+ground, the tyre node's expanded forces at the contact points, the pull, the cabin mounts, the
+towed body's drawbar; and what the body reads of its state (wheel states, attitude, the cabin
+accelerometer). The forces run 4 times per 10 ms macro step: as Python they were the largest
+cost of a 3-D run (about 120 us of a 400 us macro step); compiled, a macro step's sub-steps
+with MuJoCo's own stepping take about 60 us, most of it MuJoCo's. numba compiles them once per
 machine and source (models.jit: where the machine code is kept); ``NUMBA_DISABLE_JIT=1`` runs
 the same source as plain Python (``test_multibody_forces.py`` checks that both give the same
 bits).
@@ -186,8 +188,8 @@ def cabin_potential(qpos, I, P, gen_k):
 
 
 @compiled
-def apply_forces(s, qpos, qvel, xf, qf, table, I, P, gen_k, gen_c, rear_j, left, right, given,
-                 shift_x, shift_y, still_ground, heading_x, heading_y, pull_n, gen, out):
+def apply_forces(s, qpos, qvel, xf, qf, ctrl, table, I, P, gen_k, gen_c, rear_j, left, right, given,
+                 still_ground, heading_x, heading_y, pull_n, steer_rad, towed, IT, settling, gen, out, acc):
     """One sub-step's forces at the current positions and velocities (models.multibody module
     doc), written into MuJoCo's ``xf`` (xfrc_applied) and the cabin's rows of ``qf``
     (qfrc_applied), with the wheel states and powers in ``out``:
@@ -199,9 +201,20 @@ def apply_forces(s, qpos, qvel, xf, qf, table, I, P, gen_k, gen_c, rear_j, left,
     * the pull at the rear-ballast CG: ``F cos(beta)`` backward along the chassis heading,
       ``F sin(beta)`` down;
     * the cabin mounts (:func:`cabin_forces`);
+    * a towed body's drawbar ``F = k (x_hitch - x_t) + c (v_hitch - v_t)`` between the hitch and
+      the towed body (its pull and its damper's power ``c (v_hitch - v_t)^2`` into ``acc``), or
+      while ``settling`` the towing load's force straight at the hitch;
+    * the steering command into ``ctrl``;
     * the power the damped joints dissipate, ``sum c qd^2`` [W].
+
+    ``settling``: the rest of ``qf`` is cleared first (the cabin mounts' are the only generalised
+    forces applied); ``still_ground``: the ground under each wheel where it will be at t0
+    (shifted by the chassis' travel so far, ``qpos[0]``, ``qpos[1]``), not rising.
     """
-    wheel_states(s, I, P, left, right, given, shift_x, shift_y, still_ground, out)
+    if settling:
+        for j in range(qf.size):
+            qf[j] = 0.0
+    wheel_states(s, I, P, left, right, given, qpos[0], qpos[1], still_ground, out)
     for i in range(4):
         fz, vx, vy = out[O_FZ + i], out[O_VX + i], out[O_VY + i]
         hx, hy, height = out[O_HX + i], out[O_HY + i], out[O_HEIGHT + i]
@@ -228,6 +241,17 @@ def apply_forces(s, qpos, qvel, xf, qf, table, I, P, gen_k, gen_c, rear_j, left,
         v = qvel[I[I_DAMPED + n]]
         joints += P[P_DAMPING + n] * v * v
     out[O_JOINTS_W] = joints
+    if towed[TOWED_ON] != 0.0:
+        if settling:
+            xf[h, 0] -= towed[TOWED_FORCE]
+        else:
+            dx = s[IT[IT_HITCH_POS]] - towed[TOWED_X0] - qpos[IT[IT_Q]]
+            dv = s[IT[IT_HITCH_VEL]] - qvel[IT[IT_DOF]]
+            pull = towed[TOWED_K] * dx + towed[TOWED_C] * dv
+            acc[A_DRAWBAR], acc[A_DRAWBAR_W] = pull, towed[TOWED_C] * dv * dv
+            xf[h, 0] -= pull
+            xf[IT[IT_BODY], 0] = pull - towed[TOWED_FORCE]
+    ctrl[0] = steer_rad
 
 
 @compiled
@@ -346,42 +370,55 @@ A_RIDE_LOSS, A_GROUND_WORK, A_DISTANCE, A_DRAWBAR_LOSS, A_HEADING_X, A_HEADING_Y
 
 
 @compiled
+def level(qpos_spring, qpos, heave_q, h, levelling_tau_s):
+    """The front suspension's levelling valve over h [s] (models.multibody.MultibodyTractor.level):
+    the jacks' spring reference ``qpos_spring[heave_q]`` moves by ``-q h / tau`` (q the axle's
+    heave), staying at or below 0 (the jacks only push); nothing for ``tau <= 0``."""
+    if levelling_tau_s > 0.0:
+        reference = qpos_spring[heave_q] - qpos[heave_q] * h / levelling_tau_s
+        qpos_spring[heave_q] = reference if reference < 0.0 else 0.0      # Python's min(0.0, reference)
+
+
+@compiled
 def advance(model_ptr, data_ptr, n, dt, fixed, s, qpos, qvel, xf, qf, ctrl, table, I, P,
             gen_k, gen_c, rear_j, left, right, given, IO, steer_rad, pull_n, towed, IT, gen, out, acc, qpos_spring,
-            heave_q, levelling_tau_s):
-    """``n`` sub-steps of ``dt`` [s] (models.multibody.MultibodyTractor.advance, compiled): in
-    each, the forces of :func:`apply_forces` at its start (with the towed body's drawbar
+            heave_q, levelling_tau_s, settling, still_ground, hold, hold_speed, extra_damping, mass_scale):
+    """``n`` sub-steps of ``dt`` [s] (models.multibody.MultibodyTractor.advance): in each, the
+    forces of :func:`apply_forces` at its start (with the towed body's drawbar
     ``F = k (x_hitch - x_t) + c (v_hitch - v_t)``), then MuJoCo's ``mj_step2`` and ``mj_step1``
-    (called on the model's and data's addresses); integrated into ``acc``: the
-    dissipation of the tyre, cabin and joint dampers and the ground's work (at each sub-step's
-    start), the drawbar damper's, the distance along the heading. Then the front suspension's
-    levelling over the ``n dt`` (models.multibody.MultibodyTractor.level: the jacks' spring
-    reference ``qpos_spring[heave_q]`` moves by ``-q n dt / tau``, staying at or below 0)."""
+    (called on the model's and data's addresses); integrated into ``acc``: the dissipation of the
+    tyre, cabin and joint dampers and the ground's work (at each sub-step's start), the drawbar
+    damper's, the distance along the heading. Then :func:`level` over ``n dt``.
+
+    ``settling`` (MultibodyTractor.settle; :func:`apply_forces`): nothing is integrated but the
+    distance; ``still_ground``: the ground the wheels will start on;
+    ``extra_damping`` [1/s] damps every chassis velocity but the first two with
+    ``mass_scale`` (their masses); ``hold``: the forward speed is held at ``hold_speed`` [m/s]
+    (the towed body's too) after each ``mj_step2``."""
+    towing = towed[TOWED_ON] != 0.0
     for _ in range(n):
         hx, hy = chassis_heading(s, IO[IO_CQUAT])
-        apply_forces(s, qpos, qvel, xf, qf, table, I, P, gen_k, gen_c, rear_j, left, right, given,
-                     0.0, 0.0, False, hx, hy, pull_n, gen, out)
-        if towed[TOWED_ON] != 0.0:
-            dx = s[IT[IT_HITCH_POS]] - towed[TOWED_X0] - qpos[IT[IT_Q]]
-            dv = s[IT[IT_HITCH_VEL]] - qvel[IT[IT_DOF]]
-            pull = towed[TOWED_K] * dx + towed[TOWED_C] * dv
-            loss = towed[TOWED_C] * dv * dv
-            acc[A_DRAWBAR], acc[A_DRAWBAR_W] = pull, loss
-            xf[I[I_HITCH], 0] -= pull
-            xf[IT[IT_BODY], 0] = pull - towed[TOWED_FORCE]
-        ctrl[0] = steer_rad
-        acc[A_RIDE_LOSS] += (out[O_TYRE_W] + out[O_CABIN_W] + out[O_JOINTS_W]) * dt
-        acc[A_GROUND_WORK] += out[O_GROUND_W] * dt
-        if towed[TOWED_ON] != 0.0:
-            acc[A_DRAWBAR_LOSS] += acc[A_DRAWBAR_W] * dt
+        apply_forces(s, qpos, qvel, xf, qf, ctrl, table, I, P, gen_k, gen_c, rear_j, left, right, given,
+                     still_ground, hx, hy, pull_n, steer_rad, towed, IT, settling, gen, out, acc)
+        if extra_damping != 0.0:
+            for j in range(2, qf.size):
+                qf[j] -= extra_damping * mass_scale[j] * qvel[j]
+        if not settling:
+            acc[A_RIDE_LOSS] += (out[O_TYRE_W] + out[O_CABIN_W] + out[O_JOINTS_W]) * dt
+            acc[A_GROUND_WORK] += out[O_GROUND_W] * dt
+            if towing:
+                acc[A_DRAWBAR_LOSS] += acc[A_DRAWBAR_W] * dt
         MJ_STEP2(model_ptr, data_ptr)
+        if hold:
+            qvel[0] = hold_speed
+            qvel[1] = 0.0
+            if towing:
+                qvel[IT[IT_DOF]] = hold_speed
         MJ_STEP1(model_ptr, data_ptr)
         forward = 0.0 if fixed else qvel[0] * hx + qvel[1] * hy
         acc[A_DISTANCE] += forward * dt
         acc[A_HEADING_X], acc[A_HEADING_Y] = hx, hy
-    if levelling_tau_s > 0.0:
-        reference = qpos_spring[heave_q] - qpos[heave_q] * (n * dt) / levelling_tau_s
-        qpos_spring[heave_q] = reference if reference < 0.0 else 0.0      # Python's min(0.0, reference)
+    level(qpos_spring, qpos, heave_q, n * dt, levelling_tau_s)
 
 
 @compiled
@@ -428,6 +465,7 @@ class ForceTables:
         self.gen = np.zeros(5)
         self.out = np.zeros(OUT_SIZE)
         self.acc = np.zeros(8)
+        self.no_damping = np.zeros(0)      # advance's mass scale when there is no extra damping
         self.towed = np.zeros(5)            # no towed body
         self.IT = np.zeros(5, dtype=np.int64)
 
