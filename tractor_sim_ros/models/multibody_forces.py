@@ -133,6 +133,18 @@ def wheel_states(s, I, P, left, right, given, shift_x, shift_y, still_ground, ou
 
 
 @compiled
+def row_times(matrix, i, x, start):
+    """``sum_j matrix[i, j] x[start + j]`` over the row's non-zero entries, in index order (the
+    cabin's K and C are half zeros)."""
+    total = 0.0
+    for j in range(matrix.shape[1]):
+        v = matrix[i, j]
+        if v != 0.0:
+            total += v * x[start + j]
+    return total
+
+
+@compiled
 def cabin_forces(qpos, qvel, I, P, gen_k, gen_c, rear_j, gen):
     """The cabin mounts' generalised forces on (x, y, z, roll, pitch) into ``gen`` (5):
     ``p - K q - C qd`` of the linear mounts (``K = J^T K J``, ``C = J^T C J``, precomputed) plus
@@ -141,27 +153,14 @@ def cabin_forces(qpos, qvel, I, P, gen_k, gen_c, rear_j, gen):
     q0, v0 = I[I_CABIN_Q], I[I_CABIN_V]
     damped = 0.0
     for i in range(5):
-        spring = 0.0
-        for j in range(5):
-            v = gen_k[i, j]
-            if v != 0.0:
-                spring += v * qpos[q0 + j]
-        damping = 0.0
-        for j in range(5):
-            v = gen_c[i, j]
-            if v != 0.0:
-                damping += v * qvel[v0 + j]
+        spring = row_times(gen_k, i, qpos, q0)
+        damping = row_times(gen_c, i, qvel, v0)
         gen[i] = P[P_PRELOAD + i] - spring - damping
         damped += damping * qvel[v0 + i]
     c0, gain, knee, ratio = P[P_DAMPER], P[P_DAMPER + 1], P[P_DAMPER + 2], P[P_DAMPER + 3]
     for r in range(rear_j.shape[0]):
-        stroke = 0.0
-        rate = 0.0
-        for j in range(5):
-            v = rear_j[r, j]
-            if v != 0.0:
-                stroke += v * qpos[q0 + j]
-                rate += v * qvel[v0 + j]
+        stroke = row_times(rear_j, r, qpos, q0)
+        rate = row_times(rear_j, r, qvel, v0)
         f = rear_damper_force(stroke, rate, c0, gain, knee, ratio)
         damped -= f * rate
         for j in range(5):
@@ -178,12 +177,7 @@ def cabin_potential(qpos, I, P, gen_k):
     q0 = I[I_CABIN_Q]
     cabin = 0.0
     for i in range(5):
-        spring = 0.0
-        for j in range(5):
-            v = gen_k[i, j]
-            if v != 0.0:
-                spring += v * qpos[q0 + j]
-        cabin += (0.5 * spring - P[P_PRELOAD + i]) * qpos[q0 + i]
+        cabin += (0.5 * row_times(gen_k, i, qpos, q0) - P[P_PRELOAD + i]) * qpos[q0 + i]
     return cabin
 
 
