@@ -494,6 +494,7 @@ class MultibodyTractor:
         self._ctrl = d.ctrl
         self._qpos_spring = m.qpos_spring
         self._model_address, self._data_address = m._address, d._address
+        self._substep, self._fixed, self._heave_q = float(self.substep_s), bool(self.fixed), int(self._axle_q[0])
         if towed:
             self._tables.set_towed(x0=self._towed_x0, hitch_sensors=(self.s_hitch_pos.start, self.s_hitch_vel.start),
                                    q=self._towed_q, dof=self._towed_dof, body=int(self.towed_body))
@@ -697,6 +698,7 @@ class MultibodyTractor:
         and the drawbar of the last force evaluation, the wheel states and powers it found."""
         k, t = self._kern, self._tables
         a = t.acc.tolist()
+        self._heading_stepped = (a[k.A_HEADING_X], a[k.A_HEADING_Y])
         self.ride_loss_j, self.ground_work_j = a[k.A_RIDE_LOSS], a[k.A_GROUND_WORK]
         self.distance_m, self.drawbar_loss_j = a[k.A_DISTANCE], a[k.A_DRAWBAR_LOSS]
         if self.towed and not self._settling:
@@ -745,13 +747,13 @@ class MultibodyTractor:
         acc = self._prepare()
         mass_scale = self._mass_scale if extra_damping else t.no_damping
         # the scalars as the types compiled for (an int from a file would compile another version)
-        k.advance(self._model_address, self._data_address, n, float(self.substep_s), bool(self.fixed), s, qpos, qvel,
-                  xf, qf, self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given, t.IO,
+        k.advance(self._model_address, self._data_address, n, self._substep, self._fixed, s, qpos, qvel, xf, qf,
+                  self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given, t.IO,
                   float(self.steer_rad), float(self.pull_n), t.towed, t.IT, t.gen, t.out, acc, self._qpos_spring,
-                  int(self._axle_q[0]), levelling_tau_s, bool(self._settling), bool(self._still_ground), hold,
-                  hold_speed, extra_damping, mass_scale)
-        self._heading = (float(acc[k.A_HEADING_X]), float(acc[k.A_HEADING_Y]))
+                  self._heave_q, levelling_tau_s, bool(self._settling), bool(self._still_ground), hold, hold_speed,
+                  extra_damping, mass_scale)
         self._collect()
+        self._heading = self._heading_stepped
 
     def _compile(self) -> None:
         """Compile (or load from the cache) the kernels now, not in the first macro step: the
@@ -759,10 +761,10 @@ class MultibodyTractor:
         no sub-step without levelling: nothing moves."""
         k, t = self._kern, self._tables
         s, qpos, qvel, xf, qf = self._arrays
-        k.advance(self._model_address, self._data_address, 0, float(self.substep_s), bool(self.fixed), s, qpos, qvel,
-                  xf, qf, self._ctrl, np.zeros((11, 4)), t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right,
-                  t.given, t.IO, 0.0, 0.0, t.towed, t.IT, t.gen, t.out, np.zeros(8), self._qpos_spring,
-                  int(self._axle_q[0]), 0.0, False, False, False, 0.0, 0.0, t.no_damping)
+        k.advance(self._model_address, self._data_address, 0, self._substep, self._fixed, s, qpos, qvel, xf, qf,
+                  self._ctrl, np.zeros((11, 4)), t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given, t.IO,
+                  0.0, 0.0, t.towed, t.IT, t.gen, t.out, np.zeros(8), self._qpos_spring, self._heave_q, 0.0, False,
+                  False, False, 0.0, 0.0, t.no_damping)
 
     def level(self, h: float) -> None:
         """The front suspension's levelling valve over h [s]: oil moves into or out of the jacks
@@ -770,8 +772,7 @@ class MultibodyTractor:
         heave from the ride height; the jack force at the ride height then follows the load, with
         the time constant tau). The jacks only push: the spring reference stays at or below 0
         (models.multibody_forces.level)."""
-        self._kern.level(self._qpos_spring, self._arrays[1], int(self._axle_q[0]), float(h),
-                         float(self.levelling_tau_s))
+        self._kern.level(self._qpos_spring, self._arrays[1], self._heave_q, float(h), float(self.levelling_tau_s))
 
     def forward_speed(self) -> float:
         """The chassis' speed along its heading [m/s] (at the driveline origin, the rear axle;
