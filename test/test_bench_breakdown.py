@@ -54,7 +54,8 @@ def test_breakdown_of_the_3d_tractor_adds_up():
     # the pieces are the step: components timed inside it, the master loop the remainder
     assert sum(pieces.values()) == pytest.approx(total, abs=0.1 * len(pieces))
     sub_steps, stepping = (float(x) for x in re.search(
-        r"its compiled sub-steps \(forces and MuJoCo\) ([\d.]+) us, MuJoCo's stepping alone ([\d.]+) us", text).groups())
+        r"its compiled sub-steps \(forces and MuJoCo\) ([\d.]+) us, "
+        r"MuJoCo's stepping alone ([\d.]+) us", text).groups())
     assert 0.0 < sub_steps < pieces["body"] and 0.0 < stepping
     bare = float(re.search(r"with a body that costs only MuJoCo's stepping, ([\d.]+) us", text).group(1))
     assert bare == pytest.approx(total - pieces["body"] + stepping, abs=0.3)

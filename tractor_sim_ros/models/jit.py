@@ -72,8 +72,8 @@ def mujoco_steps():
     import mujoco
     from numba import types
     here = os.path.dirname(mujoco.__file__)
-    libraries = sorted(glob.glob(os.path.join(here, "libmujoco.so*")) + glob.glob(os.path.join(here, "libmujoco*.dylib"))
-                       + glob.glob(os.path.join(here, "mujoco*.dll")))
+    libraries = sorted(name for pattern in ("libmujoco.so*", "libmujoco*.dylib", "mujoco*.dll")
+                       for name in glob.glob(os.path.join(here, pattern)))
     if not libraries:
         raise ImportError(f"no MuJoCo library next to {mujoco.__file__}")
     if numba.config.DISABLE_JIT:        # run as Python: the same functions through ctypes

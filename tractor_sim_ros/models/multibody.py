@@ -494,7 +494,7 @@ class MultibodyTractor:
         self._ctrl = d.ctrl
         self._qpos_spring = m.qpos_spring
         self._model_address, self._data_address = m._address, d._address
-        self._substep, self._fixed, self._heave_q = float(self.substep_s), bool(self.fixed), int(self._axle_q[0])
+        self._fixed, self._heave_q = bool(self.fixed), int(self._axle_q[0])   # (substep_s: the reference sets its own)
         if towed:
             self._tables.set_towed(x0=self._towed_x0, hitch_sensors=(self.s_hitch_pos.start, self.s_hitch_vel.start),
                                    q=self._towed_q, dof=self._towed_dof, body=int(self.towed_body))
@@ -747,7 +747,7 @@ class MultibodyTractor:
         acc = self._prepare()
         mass_scale = self._mass_scale if extra_damping else t.no_damping
         # the scalars as the types compiled for (an int from a file would compile another version)
-        k.advance(self._model_address, self._data_address, n, self._substep, self._fixed, s, qpos, qvel, xf, qf,
+        k.advance(self._model_address, self._data_address, n, float(self.substep_s), self._fixed, s, qpos, qvel, xf, qf,
                   self._ctrl, table, t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given, t.IO,
                   float(self.steer_rad), float(self.pull_n), t.towed, t.IT, t.gen, t.out, acc, self._qpos_spring,
                   self._heave_q, levelling_tau_s, bool(self._settling), bool(self._still_ground), hold, hold_speed,
@@ -761,7 +761,7 @@ class MultibodyTractor:
         no sub-step without levelling: nothing moves."""
         k, t = self._kern, self._tables
         s, qpos, qvel, xf, qf = self._arrays
-        k.advance(self._model_address, self._data_address, 0, self._substep, self._fixed, s, qpos, qvel, xf, qf,
+        k.advance(self._model_address, self._data_address, 0, float(self.substep_s), self._fixed, s, qpos, qvel, xf, qf,
                   self._ctrl, np.zeros((11, 4)), t.I, t.P, t.gen_k, t.gen_c, t.rear_j, t.left, t.right, t.given, t.IO,
                   0.0, 0.0, t.towed, t.IT, t.gen, t.out, np.zeros(8), self._qpos_spring, self._heave_q, 0.0, False,
                   False, False, 0.0, 0.0, t.no_damping)

@@ -21,8 +21,8 @@ from . import tyre, tyre3d
 from .jit import compiled
 
 for _fn in (tyre.speed_scale, tyre.travel_direction, tyre.slip_study_eq9, tyre.slip_travel_reduction,
-            tyre.slip_of_kind, tyre.mobility_number, tyre.brixius_coefficients, tyre3d.dugoff_forces, tyre3d.lateral_force,
-            tyre3d.wheel_contact, tyre3d.differential_speeds):
+            tyre.slip_of_kind, tyre.mobility_number, tyre.brixius_coefficients, tyre3d.dugoff_forces,
+            tyre3d.lateral_force, tyre3d.wheel_contact, tyre3d.differential_speeds):
     register_jitable(_fn)
 
 #: Outputs per wheel (in this order): F_x, F_y, F_res, slip, f_t, f_r, mobility number, then the
