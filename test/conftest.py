@@ -75,6 +75,22 @@ def pytest_configure(config):
             missing.append(f"{module} ({package}): {exc}")
     if missing:
         pytest.exit("missing test dependencies - install them (`make test` does): " + "; ".join(missing), returncode=4)
+    if not _worker:
+        _compile_once()
+
+
+def _compile_once() -> None:
+    """Compile the 3-D body's and tyre's numba code here, once, before any test process needs it
+    (in the session's own process: a plain pytest, or the xdist controller before its workers
+    start). On a machine whose cache (models.jit) does not hold it yet, as on CI, every process
+    that builds a 3-D tractor would otherwise compile it at the same time (about 8 s of CPU
+    each); with it cached they load it. Nothing to do when the cache is there."""
+    from tractor_sim_ros.models import jit
+    if os.path.isdir(jit.cache_dir()):
+        return
+    from tractor_sim_ros.cosim.start import start
+    from tractor_sim_ros.tractor import load_scenario
+    start(load_scenario(os.path.join(SCENARIOS, "plough_3d.yaml"), duration_s=0.01))
 
 
 #: the modules whose tests kill nodes or check for orphans and stale shared-memory files
