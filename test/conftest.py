@@ -89,8 +89,14 @@ def _compile_once() -> None:
     if os.path.isdir(jit.cache_dir()):
         return
     from tractor_sim_ros.cosim.start import start
+    from tractor_sim_ros.models.field import make_field
     from tractor_sim_ros.tractor import load_scenario
-    start(load_scenario(os.path.join(SCENARIOS, "plough_3d.yaml"), duration_s=0.01))
+    components, _ = start(load_scenario(os.path.join(SCENARIOS, "plough_3d.yaml"), duration_s=0.01))
+    # and what tests call from Python besides a run: the wheel states, the rear damper, a grid field
+    body = next(c for c in components if c.name == "body").tractor
+    body.wheel_state()
+    body.rear_damper_force(0.0, 0.0)
+    make_field({"profile": "iso8608", "road_class": "B", "seed": 1, "length_m": 10.0}, 1.95).height(1.0, 0.0)
 
 
 #: the modules whose tests kill nodes or check for orphans and stale shared-memory files
