@@ -551,15 +551,6 @@ class MultibodyTractor:
         v = float(self.data.qvel[self._towed_dof])
         return 0.5 * float(self.model.body_mass[self.towed_body]) * v * v
 
-    def _drawbar(self, s: list) -> tuple[float, float]:
-        """(the drawbar's pull on the towed body [N], its damper's power [W]) at the sensors
-        ``s``: ``F = k (x_hitch - x_t) + c (v_hitch - v_t)`` along x (the towed body starts at
-        the hitch: no deflection at rest without a force), ``P = c (v_hitch - v_t)^2``."""
-        d = self.data
-        dx = s[self.s_hitch_pos.start] - self._towed_x0 - float(d.qpos[self._towed_q])
-        dv = s[self.s_hitch_vel.start] - float(d.qvel[self._towed_dof])
-        return self.drawbar_k * dx + self.drawbar_c * dv, self.drawbar_c * dv * dv
-
     # ------------------------------------------------------------------ cabin mounts
     def _cabin_setup(self, c: dict, lay: TractorLayout) -> None:
         """Mount geometry relative to the cabin CG and the linear map J from the cabin's joint
@@ -698,7 +689,6 @@ class MultibodyTractor:
         and the drawbar of the last force evaluation, the wheel states and powers it found."""
         k, t = self._kern, self._tables
         a = t.acc.tolist()
-        self._heading_stepped = (a[k.A_HEADING_X], a[k.A_HEADING_Y])
         self.ride_loss_j, self.ground_work_j = a[k.A_RIDE_LOSS], a[k.A_GROUND_WORK]
         self.distance_m, self.drawbar_loss_j = a[k.A_DISTANCE], a[k.A_DRAWBAR_LOSS]
         if self.towed and not self._settling:
@@ -753,7 +743,7 @@ class MultibodyTractor:
                   self._heave_q, levelling_tau_s, bool(self._settling), bool(self._still_ground), hold, hold_speed,
                   extra_damping, mass_scale)
         self._collect()
-        self._heading = self._heading_stepped
+        self._heading = (float(acc[k.A_HEADING_X]), float(acc[k.A_HEADING_Y]))
 
     def _compile(self) -> None:
         """Compile (or load from the cache) the kernels now, not in the first macro step: the
@@ -857,7 +847,9 @@ class MultibodyTractor:
         self._heading = (o[k.O_HEADING_X], o[k.O_HEADING_Y])
         self.fz, self.deflection, self.vx, self.vy = self._unpack(o)[:4]
         if self.towed and not self._settling:
-            self.drawbar_n, self._drawbar_loss_w = self._drawbar(self._arrays[0].tolist())
+            s, qpos, qvel = self._arrays[:3]
+            self._prepare()             # the drawbar's stiffness and damping now
+            self.drawbar_n, self._drawbar_loss_w = k.drawbar(s, qpos, qvel, t.towed, t.IT)
         out = dict(zip(k.OUTPUT_NAMES, t.values.tolist()))
         out["mechanical_energy_j"] = float(d.energy[0] + d.energy[1])
         # the tractor's own: a towed mass's kinetic energy is the towing load's to report

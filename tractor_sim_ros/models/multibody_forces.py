@@ -182,6 +182,17 @@ def cabin_potential(qpos, I, P, gen_k):
 
 
 @compiled
+def drawbar(s, qpos, qvel, towed, IT):
+    """(the drawbar's pull on the towed body [N], its damper's power [W]):
+    ``F = k (x_hitch - x_t) + c (v_hitch - v_t)`` along x (the towed body starts at the hitch: no
+    deflection at rest without a force), ``P = c (v_hitch - v_t)^2`` (``towed``, ``IT``: the
+    layouts of :func:`advance`)."""
+    dx = s[IT[IT_HITCH_POS]] - towed[TOWED_X0] - qpos[IT[IT_Q]]
+    dv = s[IT[IT_HITCH_VEL]] - qvel[IT[IT_DOF]]
+    return towed[TOWED_K] * dx + towed[TOWED_C] * dv, towed[TOWED_C] * dv * dv
+
+
+@compiled
 def apply_forces(s, qpos, qvel, xf, qf, ctrl, table, I, P, gen_k, gen_c, rear_j, left, right, given,
                  still_ground, heading_x, heading_y, pull_n, steer_rad, towed, IT, settling, gen, out, acc):
     """One sub-step's forces at the current positions and velocities (models.multibody module
@@ -239,10 +250,8 @@ def apply_forces(s, qpos, qvel, xf, qf, ctrl, table, I, P, gen_k, gen_c, rear_j,
         if settling:
             xf[h, 0] -= towed[TOWED_FORCE]
         else:
-            dx = s[IT[IT_HITCH_POS]] - towed[TOWED_X0] - qpos[IT[IT_Q]]
-            dv = s[IT[IT_HITCH_VEL]] - qvel[IT[IT_DOF]]
-            pull = towed[TOWED_K] * dx + towed[TOWED_C] * dv
-            acc[A_DRAWBAR], acc[A_DRAWBAR_W] = pull, towed[TOWED_C] * dv * dv
+            pull, loss = drawbar(s, qpos, qvel, towed, IT)
+            acc[A_DRAWBAR], acc[A_DRAWBAR_W] = pull, loss
             xf[h, 0] -= pull
             xf[IT[IT_BODY], 0] = pull - towed[TOWED_FORCE]
     ctrl[0] = steer_rad

@@ -17,6 +17,7 @@ Where the cut is (the design's node split kept):
 from __future__ import annotations
 
 import operator
+from dataclasses import astuple
 
 import numpy as np
 
@@ -355,18 +356,20 @@ class Tyre3dComponent(Component):
         kinds = {(wheel.slip_kind, wheel.lateral_kind) for wheel in self.wheels.values()}
         self._compiled = self.differential == "equal_slip" and len(kinds) == 1 and \
             next(iter(kinds))[1] == LONGITUDINAL_PRIORITY
+        from ..models import tyre3d_forces
+        self._values = np.zeros(tyre3d_forces.SIZE)
+        self._output_names = (SPEED_OP,) + tuple(
+            n for _, wheels, axle_keys in self._AXLE_KEYS for names in ([o for _, _, outs in wheels for o in outs],
+                                                                       axle_keys) for n in names)
+        assert len(self._output_names) == tyre3d_forces.SIZE
+        self._pack_axle, self._per_wheel, self._per_axle = (tyre3d_forces.pack_axle, tyre3d_forces.PER_WHEEL,
+                                                            tyre3d_forces.PER_AXLE)
         if self._compiled:
-            from ..models import tyre3d_forces
             self._axle_outputs = tyre3d_forces.axle_outputs
             self._kinds = next(iter(kinds))
             self._params = np.array([self.wheels[w].params for w in WHEELS], dtype=float)
-            self._values = np.zeros(tyre3d_forces.SIZE)
             self._states_of = operator.itemgetter(
                 *(n for _, wheels, _ in self._AXLE_KEYS for _, keys, _ in wheels for n in keys))
-            self._output_names = (SPEED_OP,) + tuple(
-                n for _, wheels, axle_keys in self._AXLE_KEYS for names in ([o for _, _, outs in wheels for o in outs],
-                                                                           axle_keys) for n in names)
-            assert len(self._output_names) == tyre3d_forces.SIZE
 
     @classmethod
     def metric_constants(cls, params) -> dict:
@@ -399,50 +402,23 @@ class Tyre3dComponent(Component):
         return dict(zip(self._output_names, self._values.tolist()))
 
     def _outputs_python(self, bus) -> dict[str, float]:
-        """The outputs in Python (the equal-torque differential, the standard Dugoff law): the
-        arithmetic that models.tyre3d_forces.axle_outputs compiles for the others."""
+        """The outputs with the contacts built in Python (the equal-torque differential, the
+        standard Dugoff law: models.tyre3d.axle_contacts), packed as the compiled path packs
+        them (models.tyre3d_forces.pack_axle)."""
         v = bus["vehicle_speed_m_s"]
-        out = {SPEED_OP: v}
-        k = self._slope
-        wheels = self.wheels
-        for a, ((left, keys_l, outs_l), (right, keys_r, outs_r)), axle_keys in self._AXLE_KEYS:
+        values = self._values
+        values[0] = v
+        s_v, _ = travel_direction(v, self.v0)
+        for a_index, (a, ((left, keys_l, _), (right, keys_r, _)), _) in enumerate(self._AXLE_KEYS):
             w_axle = wheel_speed_now(bus, a)
             state_l = tuple(bus[n] for n in keys_l)
             state_r = tuple(bus[n] for n in keys_r)
-            c_l, c_r, r_l, r_r = axle_contacts(self.differential, w_axle, wheels[left], wheels[right],
+            c_l, c_r, r_l, r_r = axle_contacts(self.differential, w_axle, self.wheels[left], self.wheels[right],
                                                state_l, state_r, self.v0)
-            fx_sum = fres_sum = dfx_dw_sum = dfx_dv_sum = dfres_dw_sum = dfres_dv_sum = fz = 0.0
-            slip_mean = mobility_mean = deflection_mean = 0.0
-            for (vx, vy, fz_w, deflection), c, ratio, names in ((state_l, c_l, r_l, outs_l),
-                                                                 (state_r, c_r, r_r, outs_r)):
-                (n_fx, n_fy, n_fres, n_slip, n_ft, n_fr, n_mob, n_dv, n_dw, n_dfz, n_dvy, n_dyfz,
-                 n_vx, n_vy, n_fz) = names
-                out[n_fx], out[n_fy], out[n_fres] = c.fx_n, c.fy_n, c.fres_n
-                out[n_slip], out[n_ft], out[n_fr], out[n_mob] = c.slip, c.ft, c.fr, c.mobility
-                out[n_dv], out[n_dw] = k * c.dfx_dv, k * c.dfx_dw * ratio
-                out[n_dfz], out[n_dvy], out[n_dyfz] = k * c.dfx_dfz, k * c.dfy_dvy, k * c.dfy_dfz
-                out[n_vx], out[n_vy], out[n_fz] = vx, vy, fz_w
-                fx_sum += c.fx_n
-                fres_sum += c.fres_n
-                dfx_dw_sum += c.dfx_dw * ratio
-                dfx_dv_sum += c.dfx_dv
-                dfres_dw_sum += c.dfres_dw * ratio
-                dfres_dv_sum += c.dfres_dv
-                fz += fz_w
-                slip_mean += 0.5 * c.slip
-                mobility_mean += 0.5 * c.mobility
-                deflection_mean += 0.5 * deflection
-            n_fx, n_fres, n_slip, n_ft, n_fr, n_mob, n_defl, n_dw, n_dv, n_rdw, n_rdv, n_op = axle_keys
-            out[n_fx], out[n_fres] = fx_sum, fres_sum
-            out[n_slip] = slip_mean
-            out[n_ft] = fx_sum / fz if fz > 0 else 0.0
-            s, _ = travel_direction(v, self.v0)
-            out[n_fr] = fres_sum / (fz * s) if fz > 0 and s != 0 else 0.0
-            out[n_mob], out[n_defl] = mobility_mean, deflection_mean
-            out[n_dw], out[n_dv] = k * dfx_dw_sum, k * dfx_dv_sum
-            out[n_rdw], out[n_rdv] = k * dfres_dw_sum, k * dfres_dv_sum
-            out[n_op] = w_axle
-        return out
+            self._pack_axle(values, 1 + a_index * (2 * self._per_wheel + self._per_axle),
+                            np.array([state_l, state_r], dtype=float), astuple(c_l), astuple(c_r), float(r_l),
+                            float(r_r), self._slope, s_v, w_axle)
+        return dict(zip(self._output_names, values.tolist()))
 
     def initial_outputs(self, bus):
         return self._outputs(bus)
