@@ -90,3 +90,133 @@ def test_a_block_with_a_chunk_held_by_a_session_of_blocks_of_four_is_passed_over
     assert p.returncode == 0, p.stderr
     # block 28: base 28, the ROS_DOMAIN_ID of a test outside any group the first after the four ROS groups'
     assert p.stdout.split("\n")[:4] == ["28 32", "20 free", "28 held", "32 held"], p.stdout
+
+
+class _Worker:
+    """A stand-in for xdist's WorkerController: what the scheduler sends it, kept."""
+
+    def __init__(self, name: str):
+        self.gateway = type("Gateway", (), {"id": name})()
+        self.queue: list[int] = []  # indexes into the collection, in the order sent
+        self.ran: list[int] = []
+        self.shutting_down = False
+
+    def send_runtest_some(self, indexes):
+        self.queue += list(indexes)
+
+    def shutdown(self):
+        self.shutting_down = True
+
+
+def _config(workers: int):
+    """A stand-in for the pytest config a scheduler reads: ``workers`` workers, no reordering."""
+    config = type("Config", (), {})()
+    config.getvalue = lambda name: {"tx": [f"{workers}*popen"]}[name]
+    config.option = type("Option", (), {"loadscopereorder": False})()
+    return config
+
+
+def _quiet():
+    from xdist.remote import Producer
+
+    return Producer("sched", enabled=False)
+
+
+def _hand_out(workers: int, units: list[tuple[str, int]]):
+    """xdist_schedule.RosWorkersScheduling over ``workers`` stand-in workers and the work units
+    ``units`` (group, number of tests), in that order; each worker runs one test per round, in
+    the order it was sent them, and tells the scheduler as xdist's session does. Returns the
+    workers and the groups whose tests ran at the same time as each round's."""
+    import xdist_schedule
+
+    sched = xdist_schedule.RosWorkersScheduling(
+        _config(workers), _quiet(), ros_groups=conftest.ROS_GROUPS, ros_workers=2
+    )
+    collection = [f"test/test_{g}.py::test_{i}@{g}" for g, n in units for i in range(n)]
+    nodes = [_Worker(f"gw{i}") for i in range(workers)]
+    for node in nodes:
+        sched.add_node(node)
+        sched.add_node_collection(node, collection)
+    sched.schedule()
+    rounds = []
+    while any(len(n.ran) < len(n.queue) for n in nodes):
+        running = []
+        for node in nodes:
+            # a worker runs a test once it has the next one, or has been told no more come
+            if len(node.ran) < len(node.queue) and (len(node.queue) - len(node.ran) >= 2 or node.shutting_down):
+                index = node.queue[len(node.ran)]
+                node.ran.append(index)
+                running.append(collection[index].rsplit("@", 1)[1])
+                sched.mark_test_complete(node, index)
+        assert running, "no worker could run a test: the hand-out is stuck"
+        rounds.append(running)
+    assert sched.tests_finished
+    assert sorted(i for n in nodes for i in n.ran) == list(range(len(collection)))  # each test once
+    return nodes, collection, rounds
+
+
+@pytest.mark.parametrize(
+    "modules",
+    [
+        [(f"mod{i}", 4 - i % 3) for i in range(12)],  # the third worker busy to the end
+        [("mod0", 2), ("mod1", 1)],  # it runs out while ROS groups are left: it is told to stop
+    ],
+)
+def test_a_third_worker_runs_no_ros_group_and_never_more_than_two_ros_tests_run_at_once(modules):
+    units = [("ros-faults", 9), ("ros-c", 7), ("ros-b", 6), ("ros", 6)] + modules
+    nodes, collection, rounds = _hand_out(3, units)
+    third = {collection[i].rsplit("@", 1)[1] for i in nodes[2].ran}
+    assert third and not third & set(conftest.ROS_GROUPS), third
+    assert max(sum(g in conftest.ROS_GROUPS for g in r) for r in rounds) == 2
+    ran_on = {collection[i].rsplit("@", 1)[1]: set() for n in nodes for i in n.ran}
+    for node in nodes:
+        for i in node.ran:
+            ran_on[collection[i].rsplit("@", 1)[1]].add(node.gateway.id)
+    assert all(len(workers) == 1 for workers in ran_on.values()), ran_on  # a group on one worker, whole
+    assert all(n.shutting_down for n in nodes)
+    # the first worker free takes the first unit it may run, in the collection's order
+    assert [collection[nodes[2].ran[0]].rsplit("@", 1)[1]] == ["mod0"]
+
+
+def test_with_two_workers_the_hand_out_is_xdists_loadgroup():
+    from xdist.scheduler import LoadGroupScheduling
+
+    units = [("ros-faults", 5), ("mod0", 3), ("ros", 4), ("mod1", 2), ("mod2", 6)]
+    nodes, collection, _rounds = _hand_out(2, units)
+    # xdist's own over the same stand-ins
+    plain = LoadGroupScheduling(_config(2), _quiet())
+    others = [_Worker(f"gw{i}") for i in range(2)]
+    for node in others:
+        plain.add_node(node)
+        plain.add_node_collection(node, collection)
+    plain.schedule()
+    while any(len(n.ran) < len(n.queue) for n in others):
+        for node in others:
+            if len(node.ran) < len(node.queue) and (len(node.queue) - len(node.ran) >= 2 or node.shutting_down):
+                index = node.queue[len(node.ran)]
+                node.ran.append(index)
+                plain.mark_test_complete(node, index)
+    assert [n.ran for n in nodes] == [n.ran for n in others]
+
+
+def test_the_ros_groups_still_run_when_no_ros_worker_is_left():
+    """A crashed worker's replacement gets a new name (gw3): with gw0 and gw1 gone, it runs them."""
+    import xdist_schedule
+
+    sched = xdist_schedule.RosWorkersScheduling(_config(1), _quiet(), ros_groups=conftest.ROS_GROUPS, ros_workers=2)
+    node = _Worker("gw3")
+    sched.add_node(node)
+    sched.add_node_collection(node, ["test/test_a.py::test_0@ros", "test/test_a.py::test_1@ros"])
+    sched.schedule()
+    assert node.queue == [0, 1]  # (and told no more come: that was all)
+
+
+def test_every_ros_test_is_in_a_ros_group(request):
+    """The scheduler tells a ROS test by its group's name (xdist_schedule: ROS groups on the ROS
+    workers only): every test marked ``ros`` in this session is in one of ROS_GROUPS."""
+    outside = [
+        item.nodeid
+        for item in request.session.items
+        if item.get_closest_marker("ros") is not None and conftest._group_of(item) not in conftest.ROS_GROUPS
+    ]
+    assert not outside, outside
