@@ -49,3 +49,73 @@ class RosWorkersScheduling(LoadGroupScheduling):
             return
         self.workqueue.move_to_end(scope, last=False)  # the base class hands out the first unit
         super()._assign_work_unit(node)
+
+
+#: the spare worker's CPU priority while a ROS test runs (the nice of its own autogroup; 0 when
+#: none runs): with the kernel's autogroups (CONFIG_SCHED_AUTOGROUP, on by default) CPU is shared
+#: out between sessions first - a launch started in a session of its own has as much as the
+#: whole session of the suite - so the spare worker takes a session of its own (spare_session)
+#: and that session's nice, where a process's own nice would only weigh against the suite's own
+#: processes. At nice 10 a session weighs about a tenth of one at 0: the spare worker runs on
+#: what the ROS tests leave idle, and their timeouts keep the margins they had on two workers.
+SPARE_NICE = 10
+
+
+class RosTestsRunning:
+    """A lock file of the test session (``path``): a ROS test holds it shared from its setup to
+    its teardown (:meth:`hold`, :meth:`release`), and :meth:`any` tells whether one does."""
+
+    def __init__(self, path: str):
+        self.path = path
+        self._held = None
+
+    def hold(self) -> None:
+        import fcntl
+
+        fh = open(self.path, "a")  # noqa: SIM115  (held until release)
+        fcntl.flock(fh, fcntl.LOCK_SH)
+        self._held = fh
+
+    def release(self) -> None:
+        if self._held is not None:
+            self._held.close()  # closing the file releases the lock
+            self._held = None
+
+    def any(self) -> bool:
+        import fcntl
+
+        with open(self.path, "a") as fh:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                return True
+            return False
+
+
+def spare_session() -> bool:
+    """This process (the spare worker) in a session of its own (``os.setsid``), so that its CPU
+    share against the launches' sessions can be set (:func:`set_session_nice`). False where the
+    kernel shares out CPU without autogroups (``/proc/sys/kernel/sched_autogroup_enabled`` not 1,
+    or missing): then the spare worker stays where it is, at the ROS workers' priority."""
+    import os
+
+    try:
+        with open("/proc/sys/kernel/sched_autogroup_enabled") as fh:
+            if fh.read().strip() != "1":
+                return False
+        os.setsid()
+    except OSError:
+        return False
+    return True
+
+
+def set_session_nice(nice: int) -> bool:
+    """The nice of this process's autogroup (its session's share of CPU, ``/proc/self/autogroup``;
+    0..19 needs no privilege, in either direction). False if the kernel refused (it takes one
+    change per 0.1 s on the whole machine: the next test tries again)."""
+    try:
+        with open("/proc/self/autogroup", "w") as fh:
+            fh.write(str(nice))
+    except OSError:
+        return False
+    return True
