@@ -17,6 +17,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from .. import wire
+from ..wire import BUS_TOPIC as BUS_TOPIC
 from ..wire import CLOCK_TOPIC as CLOCK_TOPIC  # the wire contract, re-exported for the nodes (explicit `as` re-exports)
 from ..wire import INITIAL_TOPIC as INITIAL_TOPIC
 from ..wire import NAMESPACE as NAMESPACE
@@ -65,9 +66,10 @@ def _align(pos: int, n: int) -> int:
     return (pos + n - 1) // n * n
 
 
-def _joint_state_middle(names: tuple[str, ...]) -> tuple[bytes, list[tuple[int, int]]]:
-    """CDR of JointState after the stamp up to the first position double (empty frame_id),
-    and the (start, end) spans of it that are not padding (offsets in the whole message)."""
+def _joint_state_middle(names: tuple[str, ...], frame_id: str = "") -> tuple[bytes, list[tuple[int, int]]]:
+    """CDR of JointState after the stamp up to the first position double (``frame_id``, empty
+    for a state), and the (start, end) spans of it that are not padding (offsets in the whole
+    message)."""
     out = bytearray()
     pos = 8  # body offset after header.stamp (sec, nanosec)
     spans: list[tuple[int, int]] = []
@@ -87,7 +89,8 @@ def _joint_state_middle(names: tuple[str, ...]) -> tuple[bytes, list[tuple[int, 
         out.extend(b"\x00" * k)  # padding: any value on the wire
         pos += k
 
-    put(struct.pack("<I", 1) + b"\x00")  # frame_id ""
+    frame = frame_id.encode("utf-8") + b"\x00"
+    put(struct.pack("<I", len(frame)) + frame)  # frame_id
     pad(4)
     put(struct.pack("<I", len(names)))
     for name in names:
@@ -150,6 +153,86 @@ class StateCodec:
             who = f" of {self.sender} on {state_topic(self.sender)}" if self.sender else ""
             raise ValueError(f"state message{who} without the signals {', '.join(missing)}")
         return msg.header.stamp.sec, msg.header.stamp.nanosec, tuple(msg.name), tuple(msg.position)
+
+
+def relay_names(graph, participants) -> tuple[str, ...]:
+    """The signals of the relayed bus (wire.BUS_TOPIC): the outputs of every participant that a
+    package participant (not external) reads, in the order of ``participants``, each once; what
+    each package participant read from its sources' state topics before the relay."""
+    read = {s for q in participants if not graph.entry(q).external for s in graph.sources_of[q]}
+    names: list[str] = []
+    seen: set[str] = set()
+    for p in participants:
+        if p in read:
+            for n in graph.outputs_of[p]:
+                if n not in seen:
+                    seen.add(n)
+                    names.append(n)
+    return tuple(names)
+
+
+class BusCodec:
+    """The relayed bus of a run (wire.BUS_TOPIC) as a JointState in canonical layout, its
+    ``header.frame_id`` ``run_id=<id>``; :meth:`decode` tells this run's message from another's."""
+
+    def __init__(self, names, run_id: str = ""):
+        self.names = tuple(names)
+        self.run_id = run_id
+        self._layout(f"run_id={run_id}" if run_id else "")
+        self._last_data: bytes | None = None
+        self._last: tuple = ()
+
+    def _layout(self, frame_id: str) -> None:
+        self.frame_id = frame_id
+        self._middle, _spans = _joint_state_middle(self.names, frame_id)
+        n = len(self.names)
+        self._offset = 4 + 8 + len(self._middle)
+        self._values = struct.Struct(f"<{n}d")
+        self._size = self._offset + 8 * n + 8
+
+    def encode(self, sec: int, nanosec: int, values) -> bytes:
+        return b"".join((_CDR_LE, _STAMP.pack(sec, nanosec), self._middle, self._values.pack(*values), b"\x00" * 8))
+
+    def decode(self, data: bytes) -> tuple[int, int, tuple[float, ...] | None]:
+        """(sec, nanosec, the values in :attr:`names`' order) of a relayed bus; values None for
+        another run's bus (its run id, or signals this run's bus does not have). The same object
+        for the same bytes object as the last call's (the nodes of a process share one take)."""
+        if data is self._last_data:
+            return self._last
+        off = self._offset
+        if data[:4] == _CDR_LE and len(data) >= self._size and data[12:off] == self._middle:
+            sec, nanosec = _STAMP.unpack_from(data, 4)
+            out: tuple = (sec, nanosec, self._values.unpack_from(data, off))
+        else:
+            out = self._decode_any(data)
+        self._last, self._last_data = out, data
+        return out
+
+    def _decode_any(self, data: bytes) -> tuple[int, int, tuple[float, ...] | None]:
+        msg = deserialize_message(data, JointState)
+        sec, nanosec = msg.header.stamp.sec, msg.header.stamp.nanosec
+        meta = dict(item.split("=", 1) for item in msg.header.frame_id.split(";") if "=" in item)
+        if foreign(self.run_id, meta.get("run_id", "")) or len(msg.position) != len(msg.name):
+            return sec, nanosec, None
+        values = dict(zip(msg.name, msg.position))
+        if any(n not in values for n in self.names):
+            return sec, nanosec, None
+        if not self.run_id and tuple(msg.name) == self.names:  # a node of any run: its run's layout
+            self._layout(msg.header.frame_id)
+        return sec, nanosec, tuple(values[n] for n in self.names)
+
+
+_BUS_CODECS: dict[tuple, BusCodec] = {}
+
+
+def bus_codec(names, run_id: str = "") -> BusCodec:
+    """The :class:`BusCodec` every reader of the relayed bus in this process decodes with (a
+    message taken once for them all is decoded once)."""
+    key = (tuple(names), run_id)
+    codec = _BUS_CODECS.get(key)
+    if codec is None:
+        codec = _BUS_CODECS[key] = BusCodec(*key)
+    return codec
 
 
 class SharedTickTime(TickTime):

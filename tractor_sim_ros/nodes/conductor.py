@@ -25,7 +25,16 @@ from . import codecs, profile
 from .config import T0_FILE
 from .launch_plan import new_run_id
 from .loop import Actor, SimClock, raw_publisher
-from .participant import BUSY_MARK, STRANGER_MARK, RunFailure, RunRefused, busy_message, drops, other_run_message
+from .participant import (
+    BUSY_MARK,
+    STRANGER_MARK,
+    RunFailure,
+    RunRefused,
+    _getter,
+    busy_message,
+    drops,
+    other_run_message,
+)
 from .run_book import RunBook
 from .run_record import RunRecord
 
@@ -74,6 +83,11 @@ class Conductor(Actor):
         self.tapped = self.run_record.tapped
         qos = codecs.LOCKSTEP_QOS
         self.clock_pub = codecs.stream_publisher(node, codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC)
+        # the relayed bus (wire.BUS_TOPIC): the release of t_k for the package's participants,
+        # carrying their inputs (the states of t_k as received, the held commands); /clock
+        # goes on for the ROS world (external participants, use_sim_time nodes, a recorder)
+        self.bus_pub = codecs.stream_publisher(node, codecs.STATE_TYPE, codecs.BUS_TOPIC)
+        self.n_package = sum(1 for p in cfg.participants if not graph.entry(p).external)
         self.views = None
         if cfg.views_every_ticks > 0:  # the standard views for the usual tools (nodes.views)
             from .views import StandardViews
@@ -118,18 +132,24 @@ class Conductor(Actor):
                     codecs.stream_publisher(node, codecs.STATE_TYPE, codecs.held_topic(p))
                 )
                 self.held_codecs[i] = codecs.StateCodec(graph.outputs_of[p], p)
+        self.relay = codecs.bus_codec(codecs.relay_names(graph, self.participants), "")  # (run id: below)
+        self.relay_values = _getter(self.relay.names)
+        self.last_relay = b""
         # the run's identity; first a roll call: another run's conductor on this domain answers
         # with its (transient-local) wiring within ROLL_CALL_S, and this run is refused before it
         # publishes anything that run's nodes could take for their own
         self.run_id = cfg.run_id or new_run_id()
+        self.relay = codecs.bus_codec(self.relay.names, self.run_id)
         self.started_unix_s = time.time()
         self.wiring_sub = loop.subscribe(
             node, codecs.STATUS_TYPE, codecs.WIRING_TOPIC, codecs.INITIAL_QOS, self._on_wiring, raw=False
         )
         self.others: dict[str, dict] = {}  # the wirings of other runs seen (run id -> key -> value)
-        # until its t0: a /clock tick is another run's, under way on this domain (taken off at t0,
-        # so its own ticks cost it nothing)
+        # until its t0 a /clock tick is another run's, under way on this domain (refused); during the
+        # run one that is not its own is a stranger's (said once): no participant of the package
+        # reads /clock, so this reader is the run's look at it
         self.loop = loop
+        self.stranger_said = False
         self.foreign_clock_sub = loop.subscribe(
             node, codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, qos, self._on_foreign_clock
         )
@@ -146,8 +166,13 @@ class Conductor(Actor):
         # who must be subscribed to each state topic before t0 (checked here, from the ROS graph,
         # so a participant need not count its own subscribers)
         # (a free-running participant's subscriptions are its own business: not waited for)
+        # (the package's participants read the relayed bus instead: the external ones only)
         consumers = {
-            p: sum(1 for q in graph.readers_of[p] if q in self.participants and q not in cfg.free_running)
+            p: sum(
+                1
+                for q in graph.readers_of[p]
+                if q in self.participants and q not in cfg.free_running and graph.entry(q).external
+            )
             for p in self.participants
         }
         self.expected_readers = {
@@ -156,6 +181,7 @@ class Conductor(Actor):
         # a free-running participant's consumers read the command the conductor holds for them
         self.expected_held_readers = {self.participants[i]: consumers[self.participants[i]] for i in self.free}
         self.publish_clock = raw_publisher(self.clock_pub)
+        self.publish_bus = raw_publisher(self.bus_pub)
         self.sim_clock = SimClock(node, cfg.use_sim_time)
         self.ready = [False] * npart
         self.states: list = [None] * npart
@@ -313,21 +339,20 @@ class Conductor(Actor):
         self.states = [None] * len(states)
         self.n_states = 0
         first = k < self.n and self.rtf <= 0 and not self.free and not self.observers and not self.taps
-        if first:
-            # t_k+1 out first, then the bus merge, its log and views (nothing else reads the bus
-            # before every state of t_k+2 is in): the participants step meanwhile. (A recorder,
-            # in this process or not, keeps the order it gets: views, then the tick.)
-            self._publish(k)
         bus = self.bus
         prof = self.prof
         if prof is not None:
             t0 = profile.clock()
-        for state in states:
+        for state in states:  # (first: the relayed bus of t_k+1 carries them)
             if state is not None:
                 bus.update(zip(*state))
         if prof is not None:
             prof.add("record", profile.clock() - t0)
         if first:
+            # t_k+1 out first, then the bus's log and views (nothing else reads the bus before
+            # every state of t_k+2 is in): the participants step meanwhile. (A recorder, in this
+            # process or not, keeps the order it gets: views, then the tick.)
+            self._publish(k)
             self._record(k)
             return
         if not self.free:  # (hold: recorded at the deadline, with the commands held there)
@@ -378,10 +403,12 @@ class Conductor(Actor):
             t0 = profile.clock()
         sec, nanosec = self.tick.stamp(k)
         self.sim_clock.set(sec * codecs.NS_PER_S + nanosec)
+        relay = self.last_relay = self.relay.encode(sec, nanosec, self.relay_values(self.bus))
         data = codecs.encode_clock(sec, nanosec)
         if prof is not None:
             t1 = profile.clock()
             prof.add("encode", t1 - t0)
+        self.publish_bus(relay)  # (the participants' release first)
         self.publish_clock(data)
         if prof is not None:
             t0 = profile.clock()
@@ -429,11 +456,19 @@ class Conductor(Actor):
         self.announced = True
 
     def _on_foreign_clock(self, data: bytes) -> None:
-        """A /clock tick before this run's t0: another run's (or a played bag's) on this domain."""
-        if self.foreign_clock_sub is None:
-            return
+        """A /clock tick before this run's t0: another run's (or a played bag's) on this domain,
+        which refuses this run. During the run, a tick not its own: a stranger's, said once."""
         sec, nanosec = codecs.decode_clock(data)
-        raise RunRefused(busy_message("this run", self.others, sec + nanosec * 1e-9))
+        if not self.running:
+            raise RunRefused(busy_message("this run", self.others, sec + nanosec * 1e-9))
+        k = self.tick.index(sec, nanosec)
+        if not self.stranger_said and (k < 0 or k > self.k):  # (its own ticks are t_0 .. t_k)
+            self.stranger_said = True
+            self.node.get_logger().warning(
+                f"{STRANGER_MARK} {os.environ.get('ROS_DOMAIN_ID', '0') or '0'}: a /clock tick at t = "
+                f"{sec + nanosec * 1e-9:.6g} s while this run is at t = {max(self.k, 0) * self.h:.6g} s; "
+                "ignored, this run goes on (the later run gives way)"
+            )
 
     def roll_call_began(self, since_s: float, wirings) -> None:
         """The roll call began before this conductor was built, at monotonic ``since_s`` [s] (the
@@ -534,13 +569,20 @@ class Conductor(Actor):
                 for p, n in self.expected_held_readers.items()
                 if self.node.count_subscribers(codecs.held_topic(p)) < n
             ]
-            clock_readers = self.n_lockstep + readers  # a free-running node need not read /clock
-            clock_readers += 1  # its own reader of other runs' ticks (until t0)
+            # /clock: the external lockstep participants (a free-running node need not read it),
+            # the observers, its own reader of other runs' ticks; the relayed bus: the package's
+            externals = self.n_lockstep - self.n_package
+            clock_readers = externals + readers + 1
+            bus_subs = self.bus_pub.get_subscription_count()
             # t0 once every node is ready and the domain is claimed (_claimed)
-            ready = not waiting and not unmatched_states and not missing_readers and clock_subs >= clock_readers
+            ready = (
+                not waiting
+                and not unmatched_states
+                and not missing_readers
+                and clock_subs >= clock_readers
+                and bus_subs >= self.n_package
+            )
             if ready and self._claimed(now):
-                self.loop.unsubscribe(self.node, self.foreign_clock_sub)
-                self.foreign_clock_sub = None
                 # the acks were for t0 (during the run a state is the ack; one sent anyway is
                 # ignored): out of the wait set, which wakes several times a tick
                 acks = self.loop.on_demand(self.ack_subs)
@@ -573,7 +615,7 @@ class Conductor(Actor):
                 if missing_readers:
                     parts.append(f"state topics still missing readers: {', '.join(missing_readers)}")
                 if not parts:
-                    parts.append("/clock subscribers missing")
+                    parts.append(f"/clock or {codecs.BUS_TOPIC} subscribers missing")
                 raise RunFailure(f"not ready after {self.cfg.startup_timeout_s:g} s: {'; '.join(parts)}")
             return self.next_check
         if self.due is not None:
@@ -599,6 +641,7 @@ class Conductor(Actor):
             # idempotent: participants ignore a tick they have already stepped
             self._last_reannounce = now
             self.book.reannounced += 1
+            self.bus_pub.publish(self.last_relay)
             self.clock_pub.publish(codecs.encode_clock(*self.tick.stamp(self.k)))
         return self.tick_wall + self.cfg.timeout_s if self.cfg.timeout_s > 0 else None
 

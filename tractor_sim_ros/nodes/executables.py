@@ -241,9 +241,14 @@ def _actors(names, nodes, cfgs, loop, bus0, hosted) -> list:
             host = next((a for a in actors if isinstance(a, Conductor)), None)  # composed: tap it
             actor = Recorder(node, loop, cfg, bus0, host)
         else:
-            # the conductor and the consumers (a recorder of its own acknowledges t0 only once it
-            # has matched every state topic, and the conductor waits for that)
-            readers = 1 + sum(1 for p in graph.readers_of[name] if p in cfg.participants and p not in cfg.free_running)
+            # the conductor and the external consumers (the package's read the relayed bus; a
+            # recorder of its own acknowledges t0 only once it has matched every state topic, and
+            # the conductor waits for that)
+            readers = 1 + sum(
+                1
+                for p in graph.readers_of[name]
+                if p in cfg.participants and p not in cfg.free_running and graph.entry(p).external
+            )
             actor = Participant(node, loop, cfg, hosted[name], bus0, graph, readers)
         actors.append(actor)
     return actors

@@ -81,6 +81,13 @@ def _getter(names: tuple[str, ...]):
     return lambda mapping: tuple(mapping[n] for n in names)
 
 
+def _getter_at(indices: tuple[int, ...]):
+    """``get(values)``: the items of ``values`` at ``indices``, a tuple in their order."""
+    if len(indices) >= 2:
+        return operator.itemgetter(*indices)
+    return lambda values: tuple(values[i] for i in indices)
+
+
 def _drop_tick(name: str) -> int:
     ticks = [int(w) for w in drops(name) if w.isdigit()]
     return ticks[0] if ticks else -1
@@ -347,25 +354,15 @@ class Participant(Actor):
 
         sources = [p for p in graph.sources_of[self.name] if p in cfg.participants]
         self.sources = sources
-        self.input_subs = []
-        # a free-running source (deadline policy hold): the command the conductor holds for the tick
-        self.topics = [codecs.held_topic(p) if p in cfg.free_running else codecs.state_topic(p) for p in sources]
-        for i, p in enumerate(sources):
-            self.input_subs.append(
-                loop.subscribe(
-                    node,
-                    codecs.STATE_TYPE,
-                    self.topics[i],
-                    qos,
-                    self._state_handler(i, codecs.reader_codec(graph.outputs_of[p], p, graph.optional_of[p])),
-                )
-            )
-        # the inputs are taken at the /clock tick that needs them (they arrive before it): a
-        # process of its own then wakes once per tick, not once per input too (rcl_fast.OnDemand)
-        self.inputs = loop.on_demand(self.input_subs) if self.input_subs else None
-        if self.inputs is not None:
-            self.inputs.wait_for(False)  # (tick 0 steps on the t0 bus)
-        self.clock_sub = loop.subscribe(node, codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, qos, self._on_clock)
+        # Its inputs and its tick come in one message from the conductor, the bus of t_k (wire.BUS_TOPIC,
+        # codecs.relay_names): the outputs of its sources (a free-running one's: the command held
+        # for the tick), values as their sources sent them. It reads no state topic and no /clock.
+        self.relay = codecs.bus_codec(codecs.relay_names(graph, cfg.participants), cfg.run_id)
+        wanted = [n for p in sources for n in graph.outputs_of[p]]
+        self.input_names = tuple(dict.fromkeys(wanted))  # (each once, in its sources' order)
+        at = {n: i for i, n in enumerate(self.relay.names)}
+        self.pick = _getter_at(tuple(at[n] for n in self.input_names))
+        self.bus_sub = loop.subscribe(node, codecs.STATE_TYPE, codecs.BUS_TOPIC, qos, self._on_bus)
         self.watch = DomainWatch(node, loop, cfg.run_id, self.name)
         self.status_sub = loop.subscribe(
             node, codecs.STATUS_TYPE, codecs.STATUS_TOPIC, codecs.STATUS_QOS, self._on_status, raw=False
@@ -373,10 +370,10 @@ class Participant(Actor):
 
         self.publish_state = raw_publisher(self.state_pub)
         self.sim_clock = SimClock(node, cfg.use_sim_time)
-        self.n_inputs = len(sources)
+        self.n_inputs = len(self.input_names)
         self.k = 0  # next tick to step
-        self.clock_k = -1  # latest tick seen on /clock
-        self.inbox: dict[int, list] = {}
+        self.clock_k = -1  # latest tick released (the stamp of the latest relayed bus)
+        self.inbox: tuple[float, ...] = ()  # the values of the relayed bus of clock_k
         self.recent: tuple[bytes, ...] = ()  # the last two published states, for loss recovery
         self.drop_tick = _drop_tick(self.name)
         self.ready_ack = ReadyAck(self.ack_pub, self.name)
@@ -390,34 +387,19 @@ class Participant(Actor):
         self.stop_reason = ""
 
     # ------------------------------------------------------------------ handlers (hot path)
-    def _state_handler(self, i: int, codec: codecs.StateCodec):
-        decode, index = codec.decode, self.tick.index
-        prof, clock = self.prof, profile.clock
-
-        def on_state(data: bytes) -> None:
-            if prof is not None:
-                t0 = clock()
-            sec, nanosec, names, values = decode(data)
-            k = index(sec, nanosec)
-            if k < self.k:
-                return
-            box = self.inbox.get(k)
-            if box is None:
-                box = self.inbox[k] = [None] * self.n_inputs
-            box[i] = (names, values)
-            if prof is not None:
-                prof.add("decode", clock() - t0)
-            if k == self.k and self.clock_k >= k:
-                self._advance()
-
-        return on_state
-
-    def _on_clock(self, data: bytes) -> None:
-        sec, nanosec = codecs.decode_clock(data)
-        k = self.tick.index(sec, nanosec)
-        if k > self.k or not self.ready or self.foreign is not None:
-            # Not this run's tick: its conductor sends t_k only once every participant has sent
-            # its state stamped t_k (so k <= self.k), and t0 only once every one is ready.
+    def _on_bus(self, data: bytes) -> None:
+        """The relayed bus of t_k: the release of tick t_k and its inputs."""
+        prof = self.prof
+        if prof is not None:
+            t0 = profile.clock()
+        sec, nanosec, values = self.relay.decode(data)
+        k = self.tick.index(sec, nanosec) if values is not None else -1
+        if prof is not None:
+            prof.add("decode", profile.clock() - t0)
+        if values is None or k > self.k or not self.ready or self.foreign is not None:
+            # Not this run's tick (another run's bus, or a tick this run cannot be at: its
+            # conductor sends t_k only once every participant has sent its state stamped t_k, so
+            # k <= self.k, and t0 only once every one is ready).
             if self.clock_k >= 0 and self.foreign is None:
                 # This run is under way: the tick is a stranger's, a run that began on this domain
                 # later (discovery under load showed it nothing; its conductor gives way to this
@@ -425,7 +407,7 @@ class Participant(Actor):
                 # once, ignored: a running run does not fail because a stranger appeared.
                 self._stranger(sec + nanosec * 1e-9)
                 return
-            # Before its first tick: another run's /clock on this domain; nothing more is done,
+            # Before its first tick: another run's tick on this domain; nothing more is done,
             # the node is refused (poll).
             if self.foreign is None:
                 self.foreign = ForeignTick(self.name, self.watch, sec + nanosec * 1e-9)
@@ -435,16 +417,15 @@ class Participant(Actor):
                 self.cpu_start = time.process_time()  # CPU statistics cover the run, not discovery
                 if self.loop_prof is not None:  # so do the wait loop's phases
                     self.loop_prof.sums.clear()
-            if self.inputs is not None:  # the states of t_k, already here as a rule
-                self.inputs.take()
+            self.inbox = values
             self.clock_k = k
             self.sim_clock.set(sec * codecs.NS_PER_S + nanosec)
             self.last_activity = time.monotonic()
             self._advance()
         elif k == self.clock_k >= 0:
             # The conductor re-announces a tick when it has waited too long: some best-effort
-            # message was lost. Re-send the states stamped t_k and t_k+1 (whichever a consumer
-            # or the conductor may be missing); receivers drop duplicates by stamp.
+            # message was lost. Re-send the states stamped t_k and t_k+1 (whichever the conductor
+            # may be missing); it drops duplicates by stamp.
             self.last_activity = time.monotonic()
             for message in self.recent:
                 self.publish_state(message)
@@ -465,17 +446,10 @@ class Participant(Actor):
             t0 = clock()
         while self.clock_k >= self.k:
             k = self.k
-            if k > 0 and self.n_inputs:
-                box = self.inbox.get(k)
-                if box is None or None in box:
-                    if self.inputs is not None:  # an input of t_k still on its way: wait on them
-                        self.inputs.wait_for(True)
-                    if prof is not None:
-                        prof.add("bookkeeping", clock() - t0)
+            if k > 0 and self.n_inputs:  # (tick 0 steps on the t0 bus)
+                if k != self.clock_k:  # (its bus is the latest relayed: one tick at a time)
                     return
-                del self.inbox[k]
-                for names, values in box:
-                    bus.update(zip(names, values))
+                bus.update(zip(self.input_names, self.pick(self.inbox)))
             if prof is not None:
                 t1 = clock()
                 prof.add("bookkeeping", t1 - t0)
@@ -514,8 +488,6 @@ class Participant(Actor):
                 t0 = t1
             self.recent = (self.recent[-1], message) if self.recent else (message,)
             self.k = k + 1
-        if self.inputs is not None:  # stepped up to the tick: the next one's come before its /clock
-            self.inputs.wait_for(False)
         if prof is not None:
             prof.add("bookkeeping", clock() - t0)
 
@@ -545,9 +517,9 @@ class Participant(Actor):
 
     # ------------------------------------------------------------------ start-up and timeouts
     def unmatched(self) -> list[str]:
-        missing = [t for t, s in zip(self.topics, self.input_subs) if s.get_publisher_count() < 1]
-        if self.clock_sub.get_publisher_count() < 1:
-            missing.append(codecs.CLOCK_TOPIC + " (no conductor)")
+        missing = []
+        if self.bus_sub.get_publisher_count() < 1:
+            missing.append(codecs.BUS_TOPIC + " (no conductor)")
         if self.state_pub.get_subscription_count() < self.expected_subscribers:
             missing.append(
                 f"{codecs.state_topic(self.name)} ({self.state_pub.get_subscription_count()} of "
@@ -585,7 +557,7 @@ class Participant(Actor):
         )
         if limit > 0:
             if now - self.last_activity > limit:
-                what = "no /clock tick" if self.clock_k >= 0 else "no conductor started the run"
+                what = "no tick" if self.clock_k >= 0 else "no conductor started the run"
                 raise RunFailure(f"{self.name}: {what} for {limit:g} s (waiting to step t = {self.k * self.h:.6g} s)")
         return self.ready_ack.next_s if self.clock_k < 0 else None
 

@@ -10,6 +10,10 @@ Topics (standard interfaces only, so every ROS tool reads them; doc/controllers.
 * ``/tractor/<component>/state`` — sensor_msgs/JointState: a component's whole output vector;
   ``header.stamp`` = the simulated time the values are valid at, ``name`` = the signal names
   (SI units in the names), ``position`` = the float64 values (velocity and effort empty);
+* ``/tractor/lockstep/bus`` — sensor_msgs/JointState: the bus of t_k the package's participants
+  read, published by the conductor once it holds every state stamped t_k (their release of t_k:
+  they read no /clock and no state topic); ``name`` = the outputs of every participant a package
+  participant reads, ``header.frame_id`` = ``run_id=<id>``;
 * ``/tractor/lockstep/ack/<participant>`` — rosgraph_msgs/Clock: t0 = "ready";
 * ``/tractor/lockstep/initial`` — sensor_msgs/JointState, reliable + transient-local: the bus
   valid at t0, published once by the conductor; ``header.frame_id`` = ``run_id=<id>;params=<digest>``;
@@ -42,6 +46,8 @@ CLOCK_TOPIC = "/clock"
 STATUS_TOPIC = f"{NAMESPACE}/lockstep/status"
 INITIAL_TOPIC = f"{NAMESPACE}/lockstep/initial"
 WIRING_TOPIC = f"{NAMESPACE}/lockstep/wiring"
+#: The relayed bus (module doc): one message a tick from the conductor to the package's participants.
+BUS_TOPIC = f"{NAMESPACE}/lockstep/bus"
 
 
 def held_topic(participant: str) -> str:
