@@ -29,18 +29,27 @@ def main():
                 f"{fields(cls)} |"
             )
         return
+    # (the package's nodes read their inputs from the relayed bus; an external node in the place
+    # of a consumer reads the state topics its component's inputs come from)
     subs = {}
     for (src, dst), _ in edges().items():
         subs.setdefault(src, []).append(dst)
     print("| topic | type | publisher | subscribers | fields used (`name[i]` → `position[i]` [unit]) |")
     print("|---|---|---|---|---|")
     print(
-        "| `/clock` | rosgraph_msgs/Clock | conductor | every node, recorder | `clock`: tick time t_k = k·H [s, ns] |"
+        "| `/clock` | rosgraph_msgs/Clock | conductor | recorder, external nodes, `use_sim_time` nodes; the "
+        "conductor (another run's tick) | `clock`: tick time t_k = k·H [s, ns] |"
+    )
+    print(
+        "| `/tractor/lockstep/bus` | sensor_msgs/JointState | conductor | every package participant | the release "
+        "of t_k: `header.stamp` = t_k, `header.frame_id` = `run_id=<id>`; the fields of every state topic below that "
+        "a package participant reads, as received |"
     )
     for cls in CLASSES:
+        readers = sorted(subs.get(cls.name, []))
         print(
-            f"| `/tractor/{cls.name}/state` | sensor_msgs/JointState | {cls.name} | "
-            f"{', '.join(sorted(subs.get(cls.name, []))) + ', ' if subs.get(cls.name) else ''}conductor, recorder | "
+            f"| `/tractor/{cls.name}/state` | sensor_msgs/JointState | {cls.name} | conductor, recorder"
+            f"{'; an external ' + ' or '.join(readers) if readers else ''} | "
             f"`header.stamp` = time the values are valid at; {fields(cls)} |"
         )
     print(
@@ -62,7 +71,8 @@ def main():
         "`level`, `name`, `message` (one line), `values`: event = done/error, node, run_id, results |"
     )
     print(
-        "| `/tractor/lockstep/held/<node>` | sensor_msgs/JointState | conductor | the node's consumers, recorder | "
+        "| `/tractor/lockstep/held/<node>` | sensor_msgs/JointState | conductor | the node's external consumers, "
+        "recorder | "
         "deadline policy hold: a free-running node's command held over [t_k, t_k + H), stamped t_k |"
     )
 
