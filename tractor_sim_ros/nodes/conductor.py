@@ -2,14 +2,17 @@
 
 Before t0 it publishes the t0 bus (again every ANNOUNCE_REPEAT_S until t0) and waits until every
 listed participant has acknowledged t0 on its ack topic ("matched and ready", repeated by the
-participant until its first tick) and /clock has a subscriber per participant. Then, for k = 0 .. n-1:
-publish /clock t_k, wait for every participant's state stamped t_k+1 - that message is the
-participant's acknowledgement of t_k+1 - merge the states into the bus and record it (exactly
-what ``run_cosimulation`` logs), publish t_k+1 (paced to the wall clock if ``rtf`` > 0). After
-REANNOUNCE_S of silence it re-publishes t_k, which makes every participant re-send its last
-states (recovery of a lost best-effort message). A participant that stays silent for ``timeout_s`` is named and
-the run stops (status ``error`` on /tractor/lockstep/status); at the end the results are
-written and status ``done`` ends every participant.
+participant until its first tick), the relayed bus has a subscriber per participant of the
+package and /clock one per external participant. Then, for k = 0 .. n-1: publish the relayed
+bus of t_k (the states stamped t_k, merged: the release of t_k and the inputs of the package's
+participants, wire.BUS_TOPIC) and /clock t_k, wait for every participant's state stamped
+t_k+1 - that message is the participant's acknowledgement of t_k+1 - merge the states into the
+bus and record it (exactly what ``run_cosimulation`` logs), publish t_k+1 (paced to the wall
+clock if ``rtf`` > 0). After REANNOUNCE_S of silence it re-publishes the bus of t_k and t_k,
+which makes every participant re-send its last states (recovery of a lost best-effort message).
+A participant that stays silent for ``timeout_s`` is named and the run stops (status ``error``
+on /tractor/lockstep/status); at the end the results are written and status ``done`` ends every
+participant.
 """
 
 from __future__ import annotations

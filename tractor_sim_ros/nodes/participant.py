@@ -1,16 +1,19 @@
 """The generic lockstep participant: hosts one component and holds no physics.
 
-Tick k: once the /clock tick t_k has arrived and every input topic has delivered its state
-stamped t_k (for k = 0 the bus valid at t0, which every participant computes itself from the
-scenario, exactly as the in-process runner does), it calls ``step(k * H, H, bus)``, publishes
-its outputs stamped t_k+1 on /tractor/<name>/state; that state message is its
-acknowledgement of t_k+1 (the conductor subscribes to every state topic anyway, to record the
-run, so a separate ack message would only double the publishes per tick). The ack topic
+Tick k: once the relayed bus of t_k has arrived (wire.BUS_TOPIC: one message from the
+conductor, which holds every state stamped t_k before it releases t_k, carrying the outputs of
+this participant's sources as they sent them; for k = 0 the bus valid at t0, which every
+participant computes itself from the scenario, exactly as the in-process runner does), it calls
+``step(k * H, H, bus)``, publishes its outputs stamped t_k+1 on /tractor/<name>/state; that
+state message is its acknowledgement of t_k+1 (the conductor subscribes to every state topic
+anyway, to record the run and relay it, so a separate ack message would only double the
+publishes per tick). It reads neither /clock nor a state topic: a tick costs one delivery to it
+and one of its state, to the conductor (an external participant reads /clock and the states). The ack topic
 /tractor/lockstep/ack/<name> carries the start-up handshake ("ready" = ack of t0); an external
 participant may also acknowledge each tick there, which the conductor accepts but does not need.
 
 Before t0 it waits until its subscriptions see their publishers and its publishers see their
-subscribers (the conductor and every participant consuming its outputs), then acknowledges t0
+subscribers (the conductor and every external participant consuming its outputs), then acknowledges t0
 ("ready"), and again every READY_REPEAT_S until the first tick (a lost acknowledgement costs no
 more than that).
 """
