@@ -155,11 +155,11 @@ class StateCodec:
         return msg.header.stamp.sec, msg.header.stamp.nanosec, tuple(msg.name), tuple(msg.position)
 
 
-def relay_names(graph, participants) -> tuple[str, ...]:
+def relay_names(graph, participants, external) -> tuple[str, ...]:
     """The signals of the relayed bus (wire.BUS_TOPIC): the outputs of every participant that a
-    package participant (not external) reads, in the order of ``participants``, each once; what
-    each package participant read from its sources' state topics before the relay."""
-    read = {s for q in participants if not graph.entry(q).external for s in graph.sources_of[q]}
+    package participant (one not in ``external``) reads, in the order of ``participants``, each
+    once: what each package participant would read from its sources' state topics."""
+    read = {s for q in participants if q not in external for s in graph.sources_of[q]}
     names: list[str] = []
     seen: set[str] = set()
     for p in participants:

@@ -90,7 +90,6 @@ class Conductor(Actor):
         # carrying their inputs (the states of t_k as received, the held commands); /clock
         # goes on for the ROS world (external participants, use_sim_time nodes, a recorder)
         self.bus_pub = codecs.stream_publisher(node, codecs.STATE_TYPE, codecs.BUS_TOPIC)
-        self.n_package = sum(1 for p in cfg.participants if not graph.entry(p).external)
         self.views = None
         if cfg.views_every_ticks > 0:  # the standard views for the usual tools (nodes.views)
             from .views import StandardViews
@@ -135,7 +134,7 @@ class Conductor(Actor):
                     codecs.stream_publisher(node, codecs.STATE_TYPE, codecs.held_topic(p))
                 )
                 self.held_codecs[i] = codecs.StateCodec(graph.outputs_of[p], p)
-        self.relay = codecs.bus_codec(codecs.relay_names(graph, self.participants), "")  # (run id: below)
+        self.relay = codecs.bus_codec(codecs.relay_names(graph, self.participants, cfg.external), "")  # (run id: below)
         self.relay_values = _getter(self.relay.names)
         self.last_relay = b""
         # the run's identity; first a roll call: another run's conductor on this domain answers
@@ -174,7 +173,7 @@ class Conductor(Actor):
             p: sum(
                 1
                 for q in graph.readers_of[p]
-                if q in self.participants and q not in cfg.free_running and graph.entry(q).external
+                if q in self.participants and q not in cfg.free_running and q in cfg.external
             )
             for p in self.participants
         }
@@ -572,18 +571,19 @@ class Conductor(Actor):
                 for p, n in self.expected_held_readers.items()
                 if self.node.count_subscribers(codecs.held_topic(p)) < n
             ]
-            # /clock: the external lockstep participants (a free-running node need not read it),
-            # the observers, its own reader of other runs' ticks; the relayed bus: the package's
-            externals = self.n_lockstep - self.n_package
-            clock_readers = externals + readers + 1
+            # the tick's readers: the relayed bus the package's participants, /clock the external
+            # lockstep participants (a free-running node need not read it), the observers and its
+            # own reader of other runs' ticks (counted together: a user's node in a participant's
+            # place not declared external reads /clock, as it did)
             bus_subs = self.bus_pub.get_subscription_count()
+            tick_readers = self.n_lockstep + readers + 1
             # t0 once every node is ready and the domain is claimed (_claimed)
             ready = (
                 not waiting
                 and not unmatched_states
                 and not missing_readers
-                and clock_subs >= clock_readers
-                and bus_subs >= self.n_package
+                and clock_subs >= 1 + readers
+                and clock_subs + bus_subs >= tick_readers
             )
             if ready and self._claimed(now):
                 # the acks were for t0 (during the run a state is the ack; one sent anyway is

@@ -247,7 +247,7 @@ def _actors(names, nodes, cfgs, loop, bus0, hosted) -> list:
             readers = 1 + sum(
                 1
                 for p in graph.readers_of[name]
-                if p in cfg.participants and p not in cfg.free_running and graph.entry(p).external
+                if p in cfg.participants and p not in cfg.free_running and p in cfg.external
             )
             actor = Participant(node, loop, cfg, hosted[name], bus0, graph, readers)
         actors.append(actor)

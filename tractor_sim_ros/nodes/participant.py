@@ -360,7 +360,7 @@ class Participant(Actor):
         # Its inputs and its tick come in one message from the conductor, the bus of t_k (wire.BUS_TOPIC,
         # codecs.relay_names): the outputs of its sources (a free-running one's: the command held
         # for the tick), values as their sources sent them. It reads no state topic and no /clock.
-        self.relay = codecs.bus_codec(codecs.relay_names(graph, cfg.participants), cfg.run_id)
+        self.relay = codecs.bus_codec(codecs.relay_names(graph, cfg.participants, cfg.external), cfg.run_id)
         wanted = [n for p in sources for n in graph.outputs_of[p]]
         self.input_names = tuple(dict.fromkeys(wanted))  # (each once, in its sources' order)
         at = {n: i for i, n in enumerate(self.relay.names)}
