@@ -155,11 +155,12 @@ class StateCodec:
         return msg.header.stamp.sec, msg.header.stamp.nanosec, tuple(msg.name), tuple(msg.position)
 
 
-def relay_names(graph, participants, external) -> tuple[str, ...]:
+def relay_names(graph, participants) -> tuple[str, ...]:
     """The signals of the relayed bus (wire.BUS_TOPIC): the outputs of every participant that a
-    package participant (one not in ``external``) reads, in the order of ``participants``, each
-    once: what each package participant would read from its sources' state topics."""
-    read = {s for q in participants if q not in external for s in graph.sources_of[q]}
+    participant reads, in the order of ``participants``, each once: what each participant of the
+    package would read from its sources' state topics. (Whoever is external: a node of the
+    package run by hand in an external one's place reads the same bus as every other.)"""
+    read = {s for q in participants for s in graph.sources_of[q]}
     names: list[str] = []
     seen: set[str] = set()
     for p in participants:
@@ -169,6 +170,18 @@ def relay_names(graph, participants, external) -> tuple[str, ...]:
                     seen.add(n)
                     names.append(n)
     return tuple(names)
+
+
+def bus_readers(node) -> set[str]:
+    """The names of the nodes under NAMESPACE that subscribe to the relayed bus, as ``node`` sees
+    the ROS graph: a participant declared external that reads it (the package's node, run by
+    hand in its place) needs no state topic."""
+    prefix = NAMESPACE.strip("/")
+    return {
+        info.node_name
+        for info in node.get_subscriptions_info_by_topic(BUS_TOPIC)
+        if info.node_namespace.strip("/") == prefix
+    }
 
 
 class BusCodec:

@@ -66,6 +66,17 @@ CLAIM_S = float(os.environ.get("TRACTOR_SIM_CLAIM_S", "3.5"))  # (the variable: 
 RIVAL_WAIT_S = 30.0
 
 
+def _on(names, on_bus: set[str]) -> int:
+    """How many of ``names`` read the relayed bus (``on_bus``, codecs.bus_readers)."""
+    return sum(1 for q in names if q in on_bus)
+
+
+def _has_external_consumers(conductor) -> bool:
+    """Whether some participant of the run has external consumers (then the ROS graph is asked
+    who reads the relayed bus)."""
+    return any(conductor.external_consumers.values())
+
+
 class Conductor(Actor):
     name = "conductor"
 
@@ -134,7 +145,7 @@ class Conductor(Actor):
                     codecs.stream_publisher(node, codecs.STATE_TYPE, codecs.held_topic(p))
                 )
                 self.held_codecs[i] = codecs.StateCodec(graph.outputs_of[p], p)
-        self.relay = codecs.bus_codec(codecs.relay_names(graph, self.participants, cfg.external), "")  # (run id: below)
+        self.relay = codecs.bus_codec(codecs.relay_names(graph, self.participants), "")  # (run id: below)
         self.relay_values = _getter(self.relay.names)
         self.last_relay = b""
         # the run's identity; first a roll call: another run's conductor on this domain answers
@@ -169,19 +180,22 @@ class Conductor(Actor):
         # so a participant need not count its own subscribers)
         # (a free-running participant's subscriptions are its own business: not waited for)
         # (the package's participants read the relayed bus instead: the external ones only)
-        consumers = {
-            p: sum(
-                1
+        # (one that reads the relayed bus, the package's node run by hand in its place: none)
+        self.external_consumers = {
+            p: tuple(
+                q
                 for q in graph.readers_of[p]
                 if q in self.participants and q not in cfg.free_running and q in cfg.external
             )
             for p in self.participants
         }
         self.expected_readers = {
-            p: 1 + (0 if i in self.free else consumers[p]) for i, p in enumerate(self.participants)
+            p: 1 + (0 if i in self.free else len(self.external_consumers[p])) for i, p in enumerate(self.participants)
         }
         # a free-running participant's consumers read the command the conductor holds for them
-        self.expected_held_readers = {self.participants[i]: consumers[self.participants[i]] for i in self.free}
+        self.expected_held_readers = {
+            self.participants[i]: len(self.external_consumers[self.participants[i]]) for i in self.free
+        }
         self.publish_clock = raw_publisher(self.clock_pub)
         self.publish_bus = raw_publisher(self.bus_pub)
         self.sim_clock = SimClock(node, cfg.use_sim_time)
@@ -561,14 +575,20 @@ class Conductor(Actor):
             clock_subs = self.clock_pub.get_subscription_count()
             unmatched_states = [p for p, s in zip(self.participants, self.state_subs) if s.get_publisher_count() < 1]
             readers = sum(1 for o in self.observers if o not in self.tapped)  # observers subscribing on their own
+            on_bus = codecs.bus_readers(self.node) if _has_external_consumers(self) else set()
+            expected = {
+                p: n - (0 if self.participants.index(p) in self.free else _on(self.external_consumers[p], on_bus))
+                for p, n in self.expected_readers.items()
+            }
+            held = {p: n - _on(self.external_consumers[p], on_bus) for p, n in self.expected_held_readers.items()}
             missing_readers = [
                 f"{codecs.state_topic(p)} ({self.node.count_subscribers(codecs.state_topic(p))} of {n + readers})"
-                for p, n in self.expected_readers.items()
+                for p, n in expected.items()
                 if self.node.count_subscribers(codecs.state_topic(p)) < n + readers
             ]
             missing_readers += [
                 f"{codecs.held_topic(p)} ({self.node.count_subscribers(codecs.held_topic(p))} of {n})"
-                for p, n in self.expected_held_readers.items()
+                for p, n in held.items()
                 if self.node.count_subscribers(codecs.held_topic(p)) < n
             ]
             # the tick's readers: the relayed bus the package's participants, /clock the external

@@ -354,13 +354,20 @@ class Participant(Actor):
         self.ack_pub = node.create_publisher(codecs.ACK_TYPE, codecs.ack_topic(self.name), codecs.ACK_QOS)
         self.status_pub = node.create_publisher(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, codecs.STATUS_QOS)
         self.expected_subscribers = readers
+        # the external consumers counted in ``readers``: one that reads the relayed bus (the
+        # package's node run by hand in its place) does not read this state topic
+        self.external_consumers = tuple(
+            q
+            for q in graph.readers_of[self.name]
+            if q in cfg.participants and q not in cfg.free_running and q in cfg.external
+        )
 
         sources = [p for p in graph.sources_of[self.name] if p in cfg.participants]
         self.sources = sources
         # Its inputs and its tick come in one message from the conductor, the bus of t_k (wire.BUS_TOPIC,
         # codecs.relay_names): the outputs of its sources (a free-running one's: the command held
         # for the tick), values as their sources sent them. It reads no state topic and no /clock.
-        self.relay = codecs.bus_codec(codecs.relay_names(graph, cfg.participants, cfg.external), cfg.run_id)
+        self.relay = codecs.bus_codec(codecs.relay_names(graph, cfg.participants), cfg.run_id)
         wanted = [n for p in sources for n in graph.outputs_of[p]]
         self.input_names = tuple(dict.fromkeys(wanted))  # (each once, in its sources' order)
         at = {n: i for i, n in enumerate(self.relay.names)}
@@ -523,10 +530,13 @@ class Participant(Actor):
         missing = []
         if self.bus_sub.get_publisher_count() < 1:
             missing.append(codecs.BUS_TOPIC + " (no conductor)")
-        if self.state_pub.get_subscription_count() < self.expected_subscribers:
+        expected = self.expected_subscribers
+        if self.external_consumers:
+            on_bus = codecs.bus_readers(self.node)
+            expected -= sum(1 for q in self.external_consumers if q in on_bus)
+        if self.state_pub.get_subscription_count() < expected:
             missing.append(
-                f"{codecs.state_topic(self.name)} ({self.state_pub.get_subscription_count()} of "
-                f"{self.expected_subscribers} subscribers)"
+                f"{codecs.state_topic(self.name)} ({self.state_pub.get_subscription_count()} of {expected} subscribers)"
             )
         if self.ack_pub.get_subscription_count() < 1:
             missing.append(codecs.ack_topic(self.name) + " (no conductor)")
