@@ -224,49 +224,6 @@ def _group_of(item) -> str:
     return "_".join(sorted({str(m.args[0]) for m in item.iter_markers("xdist_group")}))
 
 
-#: the spare worker (an xdist worker past the ROS workers) in a session of its own, whose CPU
-#: priority is lowered while a ROS test runs (xdist_schedule.SPARE_NICE); every ROS test holds the
-#: session's lock file (keyed by its block of ROS domains) while it runs
-_SPARE = bool(_worker) and _worker_index >= ROS_WORKERS
-_spare_nice = {"own_session": False, "now": 0}
-if _SPARE:
-    import xdist_schedule
-
-    _spare_nice["own_session"] = xdist_schedule.spare_session()
-
-
-def _ros_tests_running():
-    import tempfile
-
-    import xdist_schedule
-
-    path = os.path.join(tempfile.gettempdir(), f"tractor_sim_ros_test_ros_running_{_base}.lock")
-    return xdist_schedule.RosTestsRunning(path)
-
-
-_ROS_RUNNING = _ros_tests_running() if _worker else None
-
-
-@pytest.hookimpl(wrapper=True)
-def pytest_runtest_protocol(item, nextitem):
-    ros = item.get_closest_marker("ros") is not None
-    if _ROS_RUNNING is None:
-        return (yield)
-    if _spare_nice["own_session"]:
-        import xdist_schedule
-
-        nice = 0 if ros or not _ROS_RUNNING.any() else xdist_schedule.SPARE_NICE
-        if nice != _spare_nice["now"] and xdist_schedule.set_session_nice(nice):
-            _spare_nice["now"] = nice
-    if ros:
-        _ROS_RUNNING.hold()
-    try:
-        return (yield)
-    finally:
-        if ros:
-            _ROS_RUNNING.release()
-
-
 @pytest.hookimpl(tryfirst=True)
 def pytest_runtest_setup(item):
     # before the test's fixtures (a shared launch, a module's run): its group's ROS domain
