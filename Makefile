@@ -51,12 +51,11 @@ docs: $(DOCS_STAMP)
 	$(VENV)/bin/sphinx-build -W --keep-going -q -b html docs docs/_build/html
 	@echo "docs: docs/_build/html/index.html"
 
-# the full suite: the ROS tests in groups, each one after another on one worker and its DDS domain
-# (fault tests with their orphan and stale-file checks in one), the longest groups first
-# (test/conftest.py, xdist_group_of); the ROS groups on two workers, a third runs in-process
-# groups only, on the CPU the ROS tests leave idle while they wait (test/xdist_schedule.py)
+# the full suite on two workers: the ROS tests in groups, each one after another on one worker
+# and its DDS domain (fault tests with their orphan and stale-file checks in one), the longest
+# groups first (test/conftest.py, xdist_group_of)
 test: venv
-	$(PY) -m pytest -q -n 3 --dist loadgroup test
+	$(PY) -m pytest -q -n 2 --dist loadgroup test
 
 # the quick tier: every layer touched, under two minutes
 check: venv
