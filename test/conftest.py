@@ -158,7 +158,11 @@ STUDY_MODULES = {"test_study", "test_powermix", "test_powermix_3d", "test_calibr
 #: test_ros_launch_files and test_ros_tf in ``ros-c``; the STUDY_MODULES in ``ros-b``
 #: (test_suite_groups checks both)
 ROS_SPLIT = {
-    "ros-b": STUDY_MODULES | {"test_ros_external", "test_ros_hold", "test_variant_combinations", "test_ros_play"},
+    # test_ros_hold_failure here, not in ``ros``, for the balance alone: the two ROS workers' pairs
+    # of groups (ros-faults + ros, ros-c + ros-b) 362 and 338 s with it in ``ros``, 351 and 350
+    # here (the durations below)
+    "ros-b": STUDY_MODULES
+    | {"test_ros_external", "test_ros_hold", "test_ros_hold_failure", "test_variant_combinations", "test_ros_play"},
     "ros-c": {
         "test_ros_launch_files",
         "test_ros_tf",
@@ -217,44 +221,52 @@ def pytest_runtest_setup(item):
 #: tests about 300 s; a test's own group — the 3-D full cycles, the PowerMix set — shares longer runs)
 SECONDS_PER_TEST = {"ros": 4.0, "own": 1.0, "module": 0.3}
 
-#: measured seconds of the groups that took 2 s or more: the sum of their tests' durations (setup
-#: included) in `make test` of 2026-12-24 08:28 UTC in a clean clone on the shared 2-core VM at load
-#: 5-8 (junit XML; 1,447 tests, 817 s in all, 410 s on one worker and 408 s on the other), the ROS
-#: groups as split here (ROS_SPLIT). The order in which the groups are handed out is longest first
-#: by these, the others by their count; a count alone handed the 48 s of test_fit_compare (7 tests)
-#: out among the last, to the worker that had just finished the ``ros`` group. Only an order: a
-#: stale figure costs balance, never a test.
+#: measured seconds of the groups that took 2 s or more: the sum of their tests' wall (setup and
+#: teardown included: a per-test timeline of each worker) in `make test` of 2026-12-24 10:30 UTC in a
+#: clean clone on the shared 2-core VM at load 4-8 (1,451 tests, 916 s in all, 470 s of wall on two
+#: workers), the ROS groups as split here (ROS_SPLIT: ``ros-b`` with test_ros_hold_failure's 11.7 s,
+#: ``ros`` without). The order in which the groups are handed out is longest first by these, the
+#: others by their count; a count alone handed the 48 s of test_fit_compare (7 tests) out among the
+#: last, to the worker that had just finished the ``ros`` group. Only an order: a stale figure costs
+#: balance, never a test.
 GROUP_SECONDS = {
-    "ros-faults": 203.0,
-    "ros-c": 143.8,
-    "ros-b": 140.7,
-    "ros": 139.8,
-    "test_fit_compare": 20.4,
-    "test_fast_path": 15.8,
-    "test_powermix": 12.6,
-    "test_cosim_vs_reference": 12.3,
-    "test_3d_tractor": 11.8,
-    "test_coupling_stress": 11.0,
-    "test_doc_pages": 9.1,
-    "test_import_budget": 9.1,
-    "test_refusals": 7.8,
-    "test_load_transfer": 6.5,
-    "dask": 4.0,
-    "test_engine_governor": 4.0,
-    "test_multibody_forces": 3.5,
-    "test_cli": 3.5,
-    "test_variant_combinations": 3.3,
-    "powermix_set": 3.1,
-    "test_energy": 3.0,
-    "test_calibrate_honest": 2.9,
-    "test_report": 2.9,
-    "test_pto": 2.8,
-    "3d_full_cycles": 2.4,
-    "test_front_suspension": 2.3,
-    "test_physics_identities": 2.2,
-    "test_equal_work": 2.1,
-    "test_study": 2.0,
-    "test_plugins": 2.0,
+    "ros-faults": 224.7,
+    "ros-c": 194.7,
+    "ros-b": 154.5,
+    "ros": 125.6,
+    "test_fast_path": 20.3,
+    "test_fit_compare": 15.1,
+    "test_cosim_vs_reference": 11.5,
+    "test_coupling_stress": 10.0,
+    "test_doc_pages": 9.7,
+    "test_3d_tractor": 9.5,
+    "test_import_budget": 8.6,
+    "test_powermix": 8.0,
+    "test_load_transfer": 8.0,
+    "test_refusals": 6.8,
+    "test_3d_step_identity": 5.7,
+    "dask": 5.7,
+    "test_cli": 5.0,
+    "test_multibody_forces": 4.6,
+    "test_variant_combinations": 4.5,
+    "test_predict": 4.3,
+    "test_bench_breakdown": 4.3,
+    "test_report": 3.8,
+    "test_study": 3.7,
+    "test_calibrate_honest": 3.5,
+    "test_implement": 3.5,
+    "test_pto": 3.4,
+    "test_suite_groups": 3.3,
+    "test_reference_study": 3.3,
+    "3d_full_cycles": 3.2,
+    "test_equal_work": 3.1,
+    "test_engine_governor": 3.0,
+    "test_plugins": 3.0,
+    "test_kernel_step": 2.9,
+    "test_energy": 2.4,
+    "test_calibrate": 2.1,
+    "test_package_xml": 2.1,
+    "test_animate": 2.0,
 }
 
 
