@@ -33,10 +33,10 @@ from .participant import (
     STRANGER_MARK,
     RunFailure,
     RunRefused,
-    _getter,
     busy_message,
     drops,
     other_run_message,
+    values_in_order,
 )
 from .run_book import RunBook
 from .run_record import RunRecord
@@ -146,7 +146,7 @@ class Conductor(Actor):
                 )
                 self.held_codecs[i] = codecs.StateCodec(graph.outputs_of[p], p)
         self.relay = codecs.bus_codec(codecs.relay_names(graph, self.participants), "")  # (run id: below)
-        self.relay_values = _getter(self.relay.names)
+        self.relay_values = values_in_order(self.relay.names)
         self.last_relay = b""
         # the run's identity; first a roll call: another run's conductor on this domain answers
         # with its (transient-local) wiring within ROLL_CALL_S, and this run is refused before it

@@ -76,7 +76,7 @@ class ReadyAck:
         return self.next_s
 
 
-def _getter(names: tuple[str, ...]):
+def values_in_order(names: tuple[str, ...]):
     """``get(mapping)``: the values of ``names`` in ``mapping``, a tuple in their order (KeyError
     for one missing)."""
     if len(names) >= 2:
@@ -343,7 +343,7 @@ class Participant(Actor):
         self.run_id = cfg.run_id
         self.outputs = tuple(component.outputs)
         self.codec = codecs.StateCodec(self.outputs, self.name)
-        self.output_values = _getter(self.outputs)  # out -> its values in the declared order
+        self.output_values = values_in_order(self.outputs)  # out -> its values in the declared order
         self.prof = profile.phases()  # TRACTOR_SIM_PROFILE_TICKS: where each tick goes (nodes.profile)
         self.loop_prof = getattr(loop, "prof", None)
         # every declared output of every step, finite (cosim.outputs): one cheap test per step;
