@@ -101,13 +101,11 @@ class Conductor(Actor):
         # carrying their inputs (the states of t_k as received, the held commands); /clock
         # goes on for the ROS world (external participants, use_sim_time nodes, a recorder)
         self.bus_pub = codecs.stream_publisher(node, codecs.STATE_TYPE, codecs.BUS_TOPIC)
-        # the standard views for the usual tools (nodes.views): made once the t0 bus is out (the
-        # participants build their components meanwhile), or here when a recorder may be hosted
-        # in this process (it attaches to them when it is made); either way before t0
         self.views = None
-        self._views_due = cfg.views_every_ticks > 0
-        if self._views_due and cfg.bag_path:
-            self._make_views(bus0)
+        if cfg.views_every_ticks > 0:  # the standard views for the usual tools (nodes.views)
+            from .views import StandardViews
+
+            self.views = StandardViews(node, cfg.scenario, cfg.views_every_ticks, self.h, bus0)
         self.status_pub = node.create_publisher(codecs.STATUS_TYPE, codecs.STATUS_TOPIC, codecs.STATUS_QOS)
         self.status_sub = loop.subscribe(
             node, codecs.STATUS_TYPE, codecs.STATUS_TOPIC, codecs.STATUS_QOS, self._on_status, raw=False
@@ -219,13 +217,6 @@ class Conductor(Actor):
         self.output = None
         self._pending = 0
         self._last_reannounce = 0.0
-
-    def _make_views(self, bus0: dict[str, float]) -> None:
-        """The standard views (nodes.views.StandardViews) of the run, from the t0 bus."""
-        from .views import StandardViews
-
-        self._views_due = False
-        self.views = StandardViews(self.node, self.cfg.scenario, self.cfg.views_every_ticks, self.h, bus0)
 
     # ------------------------------------------------------------------ handlers (hot path)
     def _ack_handler(self, i: int):
@@ -571,8 +562,6 @@ class Conductor(Actor):
                     # which discovery brings with it, decides who gives way (_on_wiring)
                     return now + 0.05
                 self._announce()
-                if self._views_due:  # (the participants build from the bus meanwhile)
-                    self._make_views(self.bus0)
             elif now >= self.next_announce:  # the same bytes again (idempotent: the run id is in them)
                 self.publish_bus0(self.bus0_bytes)
                 self.next_announce = now + ANNOUNCE_REPEAT_S

@@ -82,9 +82,8 @@ class StandardViews:
             node.get_logger().warning(f"views without /tf and /robot_description ({self.robot_error})")
         self.robot_pubs = {}
         self.robot_publishers = {}  # the rclpy publishers behind robot_pubs (their subscription counts)
-        self.latched_messages: list | None = []  # None: not built yet (_latch)
+        self.latched_messages = []
         if self.robot is not None:
-            self.latched_messages = None
             classes = {
                 robot.STRING_TYPE: String,
                 robot.IMU_TYPE: Imu,
@@ -107,31 +106,17 @@ class StandardViews:
                 pub = node.create_publisher(cls, topic, qos)
                 self.robot_pubs[topic] = raw_publisher(pub)
                 self.robot_publishers[topic] = pub
-            # the URDF and /tf_static (and with them rosbags' type store, ~0.15 s of CPU on the
-            # conductor's start-up path) are built when a robot topic has a reader or a recorder
-            # attaches (_latch), from the t0 bus: the same bytes, latched from then on
-            self._bus0 = dict(bus0 or {})
+            self.latched_messages = self.robot.latched(bus0 or {})
+            self._send(self.latched_messages)
         self.unpublished = frozenset(t for t in (self.robot.topics if self.robot else ()) if t not in self.robot_pubs)
-        #: the topics a views tick may send (the latched robot topics go out once, at _latch)
+        #: the topics a views tick may send (the latched robot topics go out once, at the start)
         self.tick_topics = frozenset(self.pubs).union(
             t for t in (self.robot.topics if self.robot else ()) if t not in robot.LATCHED_TOPICS
         )
-        #: the robot topics published live: a reader of any of them has the latched ones built
-        self.live_robot_topics = frozenset(self.robot_pubs)
-
-    def _latch(self) -> None:
-        """The latched robot messages (the URDF, /tf_static at t0), built once and sent to the
-        live publishers (transient-local: a reader that comes later still gets them) and to the
-        recorders attached so far."""
-        if self.latched_messages is None:
-            self.latched_messages = self.robot.latched(self._bus0)
-            self._send(self.latched_messages)
 
     def attach(self, sink) -> None:
         """A recorder in this process: the latched robot messages now, every later view and robot
         message as it goes out."""
-        if self.robot is not None:
-            self._latch()
         for m in self.latched_messages:
             sink(*m)
         self.sinks.append(sink)
@@ -167,8 +152,6 @@ class StandardViews:
             return
         declared = self.declared
         idle = self._idle()
-        if self.latched_messages is None and not self.live_robot_topics <= idle:  # a robot topic's first reader
-            self._latch()
         if self.tick_topics <= idle:  # nobody takes a view: nothing built, the spin angles advance
             if self.robot is not None and k > 0:
                 self.robot.advance(bus)  # (what robot.at does first)

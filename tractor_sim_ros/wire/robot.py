@@ -57,11 +57,14 @@ class RobotViews:
     of a views tick. ValueError for views without a robot (:func:`robot_views_or_none`)."""
 
     def __init__(self, views: Views, every_ticks: int, step_s: float):
+        from .typestore import TYPESTORE  # not .bag: the bag reader and writer are a recorder's
+
         if views.robot is None:
             raise ValueError(views.robot_note or "the plant declares no robot")
         self.views = views
         self.description = views.robot
-        self._types = None  # the message types and the CDR serialiser: at the first message (_store)
+        self.types = TYPESTORE.types
+        self.serialize = TYPESTORE.serialize_cdr
         self.every = every_ticks
         self.dt = every_ticks * step_s
         self.urdf = self.description.urdf
@@ -73,32 +76,6 @@ class RobotViews:
         self.fixed = self.description.fixed
         self._marker_parts = None  # the markers' constant parts (_markers)
         self.last_poses: dict = {}  # every frame's pose at the last views tick (at)
-
-    def _store(self):
-        """rosbags' Jazzy message types and CDR serialiser (wire.typestore), loaded at the first
-        message built, not when the views are made: the type store is ~0.15 s of CPU at a
-        conductor's start, and a run whose robot topics nobody takes never needs it."""
-        if self._types is None:
-            from .typestore import TYPESTORE  # not .bag: the bag reader and writer are a recorder's
-
-            self._types, self._serialize = TYPESTORE.types, TYPESTORE.serialize_cdr
-        return self._types
-
-    @property
-    def types(self):
-        """The message types by name (rosbags' Jazzy store)."""
-        return self._types if self._types is not None else self._store()
-
-    def serialize(self, msg, msgtype: str):
-        """The CDR bytes of ``msg`` of type ``msgtype`` (rosbags' serialiser)."""
-        if self._types is None:
-            self._store()
-        return self._serialize(msg, msgtype)
-
-    @property
-    def store_loaded(self) -> bool:
-        """Whether the type store is loaded (a message has been built)."""
-        return self._types is not None
 
     # ------------------------------------------------------------------ state
     def advance(self, bus: dict) -> None:
