@@ -80,53 +80,51 @@ def _rtf(ticks, t_from, t_to):
     return float(np.polyfit(wall - wall[0], sim, 1)[0])
 
 
-def test_ros2_param_set_refuses_read_once_parameters_and_rtf_changes_live(tmp_path):
-    """While a run paces at RTF 1: `scenario` and a physics key are refused (read-only, read
-    once), rtf = -1 is refused with the range, rtf = 3 takes effect at once (measured on /clock)."""
+def _paced_run_with_a_live_rtf(tmp_path, at_s: float, rtf: float, duration_s: float):
+    """A composed plough_1d run paced at RTF 1 for ``duration_s`` [s] of simulated time, while
+    test/ros_param_setter.py sets ``rtf`` at simulated ``at_s`` [s] (and tries the read-only
+    parameters); the run must succeed. Returns (its wall time [s], the setter's JSON, the run's
+    results)."""
     import json
     import subprocess
     import sys
+    import time
 
     from conftest import ROOT
 
     py = sys.executable
     setter = subprocess.Popen(
-        [py, os.path.join(ROOT, "test", "ros_param_setter.py"), "4.0", "3.0"],
+        [py, os.path.join(ROOT, "test", "ros_param_setter.py"), f"{at_s:g}", f"{rtf:g}"],
         cwd=ROOT,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
     assert setter.stdout.readline().strip() == "ready"
+    started = time.monotonic()
     p = subprocess.run(
-        [
-            py,
-            "-m",
-            "tractor_sim_ros.cli",
-            "launch",
-            os.path.join(SCENARIOS, "plough_1d.yaml"),
-            "--composed",
-            "--duration",
-            "8",
-            "--rtf",
-            "1",
-            "--quiet",
-            "--json",
-            str(tmp_path / "r.json"),
-        ],
+        [py, "-m", "tractor_sim_ros.cli", "launch", os.path.join(SCENARIOS, "plough_1d.yaml"), "--composed"]
+        + ["--duration", f"{duration_s:g}", "--rtf", "1", "--quiet", "--json", str(tmp_path / "r.json")],
         cwd=ROOT,
         capture_output=True,
         text=True,
         timeout=120,
     )
+    wall_s = time.monotonic() - started
     assert p.returncode == 0, p.stderr
     out = json.loads(setter.communicate(timeout=60)[0].strip().splitlines()[-1])
+    return wall_s, out, json.loads((tmp_path / "r.json").read_text())
+
+
+def test_ros2_param_set_refuses_read_once_parameters_and_rtf_changes_live(tmp_path):
+    """While a run paces at RTF 1: `scenario` and a physics key are refused (read-only, read
+    once), rtf = -1 is refused with the range, rtf = 3 takes effect at once (measured on /clock)."""
+    _, out, res = _paced_run_with_a_live_rtf(tmp_path, at_s=4.0, rtf=3.0, duration_s=8)
     assert out["scenario"] == {"successful": False, "reason": "Trying to set a read-only parameter: scenario."}
     assert out["ballast"]["successful"] is False and "read-only" in out["ballast"]["reason"]
     assert out["rtf_bad"] == {"successful": False, "reason": "rtf: expected a number >= 0, got -1.0"}
     assert out["rtf"]["successful"] is True
     before, after = _rtf(out["ticks"], 0.5, 3.9), _rtf(out["ticks"], 5.0, 7.9)
-    res = json.loads((tmp_path / "r.json").read_text())
     assert before == pytest.approx(1.0, abs=0.03), (before, after)
     # rtf 3 takes effect at once: never faster than asked and faster than before; short of 3 only
     # when the machine cannot keep up (one core shared with another test: 2.22), and then the
@@ -142,36 +140,8 @@ def test_rtf_set_to_0_live_runs_the_rest_unpaced_and_the_run_ends_well(tmp_path)
     """rtf 0 (as fast as it can) set during a paced run: the rest runs unpaced, the run ends with
     status done and its pacing figures (a paced run set to 0 once ended in a ZeroDivisionError
     in the conductor's end-of-run figures); the change is logged with its time."""
-    import json
-    import subprocess
-    import sys
-    import time
-
-    from conftest import ROOT
-
-    py = sys.executable
-    setter = subprocess.Popen(
-        [py, os.path.join(ROOT, "test", "ros_param_setter.py"), "1.0", "0"],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert setter.stdout.readline().strip() == "ready"
-    started = time.monotonic()
-    p = subprocess.run(
-        [py, "-m", "tractor_sim_ros.cli", "launch", os.path.join(SCENARIOS, "plough_1d.yaml"), "--composed"]
-        + ["--duration", "60", "--rtf", "1", "--quiet", "--json", str(tmp_path / "r.json")],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    wall_s = time.monotonic() - started
-    assert p.returncode == 0, p.stderr
-    out = json.loads(setter.communicate(timeout=60)[0].strip().splitlines()[-1])
+    wall_s, out, res = _paced_run_with_a_live_rtf(tmp_path, at_s=1.0, rtf=0.0, duration_s=60)
     assert out["rtf"]["successful"] is True
-    res = json.loads((tmp_path / "r.json").read_text())
     assert res["status"] == "ok" and res["ticks"] == 6000
     assert [c["rtf"] for c in res["rtf_changes"]] == [0.0] and 1.0 <= res["rtf_changes"][0]["t_s"] <= 1.2
     assert res["pacing_error_end_s"] == 0.0 and res["pacing_error_max_s"] >= 0.0
