@@ -145,14 +145,14 @@ class Conductor(Actor):
                     codecs.stream_publisher(node, codecs.STATE_TYPE, codecs.held_topic(p))
                 )
                 self.held_codecs[i] = codecs.StateCodec(graph.outputs_of[p], p)
-        self.relay = codecs.bus_codec(codecs.relay_names(graph, self.participants), "")  # (run id: below)
-        self.relay_values = values_in_order(self.relay.names)
+        relayed = codecs.relay_names(graph, self.participants)  # (its codec once the run id is known)
+        self.relay_values = values_in_order(relayed)
         self.last_relay = b""
         # the run's identity; first a roll call: another run's conductor on this domain answers
         # with its (transient-local) wiring within ROLL_CALL_S, and this run is refused before it
         # publishes anything that run's nodes could take for their own
         self.run_id = cfg.run_id or new_run_id()
-        self.relay = codecs.bus_codec(self.relay.names, self.run_id)
+        self.relay = codecs.bus_codec(relayed, self.run_id)
         self.started_unix_s = time.time()
         self.wiring_sub = loop.subscribe(
             node, codecs.STATUS_TYPE, codecs.WIRING_TOPIC, codecs.INITIAL_QOS, self._on_wiring, raw=False
