@@ -43,6 +43,8 @@ GRACE_S = 3.0
 #: How long the launcher listens for another run's conductor on the domain (Fast DDS discovery of
 #: a new participant on this machine: 20 ms to ~3 s, its announcement period, under load)
 ROLL_CALL_S = 3.5
+#: How often the roll call looks at its domain on this machine (nodes.census) while it listens [s]
+CENSUS_EVERY_S = 0.05
 SHM_DIR = "/dev/shm"
 _SHM_NAME = re.compile(r"^(sem\.)?fastrtps_")
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -214,11 +216,12 @@ def remove_stale_shm(candidates: set[str]) -> list[str]:
     return removed
 
 
-def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None) -> dict | None:
+def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, moot=None) -> dict | None:
     """The wiring (key -> value) of another run's conductor on ``domain_id``, if one answers
     within ``wait_s`` (its wiring is transient-local: a live conductor delivers it to any new
     reader within tens of milliseconds on this machine); None if the domain is free (or
-    ``stop``, a threading.Event, is set first)."""
+    ``stop``, a threading.Event, is set first, or ``moot``, a callable asked every
+    ``CENSUS_EVERY_S``, says that nobody can answer: :class:`DomainWatch`)."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticStatus
     from rclpy.executors import SingleThreadedExecutor
@@ -245,8 +248,15 @@ def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None) -
         node.create_subscription(DiagnosticStatus, wire.WIRING_TOPIC, on_wiring, wire.qos(wire.LATCHED))
         executor = SingleThreadedExecutor(context=ctx)
         executor.add_node(node)
-        end = time.monotonic() + wait_s
+        end = next_look = time.monotonic() + wait_s
+        if moot is not None:
+            next_look = time.monotonic()
         while not found and time.monotonic() < end and not (stop is not None and stop.is_set()):
+            if time.monotonic() >= next_look:
+                next_look = time.monotonic() + CENSUS_EVERY_S
+                if moot():
+                    executor.spin_once(timeout_sec=0)  # a wiring DDS has taken already is an answer
+                    break
             executor.spin_once(timeout_sec=0.02)
         executor.shutdown()
         node.destroy_node()
@@ -255,11 +265,62 @@ def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None) -
         rclpy.try_shutdown(context=ctx)
 
 
+class DomainWatch:
+    """The roll call's look at ROS domain ``domain_id`` on this machine (nodes.census: port files,
+    locks and sockets, no discovery), every ``CENSUS_EVERY_S`` from the roll call's start. Its
+    question is moot (:meth:`look` true) once this run is settled (:meth:`settle`: its conductor
+    sent t0, or ended) if every look since the start showed no participant and no socket on the
+    domain but those of this run's processes (``own``: this process, whose roll call is one, and
+    the launcher's node children), the last look, made after the settling, this process's own
+    port among them, and discovery stays on this machine (``nodes.census.discovery_stays_here``).
+    Anything else keeps the full window: a stranger seen once (a user's node, a run starting or
+    ending), a look that failed, no port of its own (another rmw or transport). Why no run the
+    window would refuse this one for is then missed: docs/how-to/ros.md, the isolation section."""
+
+    def __init__(self, domain_id: int, environ=os.environ, shm_dir: str | None = None, udp_texts=None):
+        import threading
+
+        from .nodes import census
+
+        self.domain_id = domain_id
+        self.own: set[int] = {os.getpid()}
+        self.local = census.discovery_stays_here(environ)
+        self.shm_dir = census.SHM_DIR if shm_dir is None else shm_dir
+        self.udp_texts = udp_texts  # (None: the kernel's; tests give their own)
+        self.strangers: list[str] = []  # what the first look that saw anyone else saw
+        self.moot = False  # once a look has found the question moot
+        self._settled = threading.Event()
+
+    def own_processes(self, pids) -> None:
+        """This run's node processes (the launcher's children), beside this one."""
+        self.own = {os.getpid(), *pids}
+
+    def settle(self) -> None:
+        """This run's conductor has sent t0 (its claim is made) or has ended."""
+        self._settled.set()
+
+    def look(self) -> bool:
+        """One look at the census; true when the question is moot (class doc)."""
+        from .nodes import census
+
+        settled = self._settled.is_set()  # before the census: a look after the settling decides
+        try:
+            seen, others = census.strangers_on_domain(self.domain_id, self.own, None, self.shm_dir, self.udp_texts)
+        except OSError as exc:
+            seen, others = False, [f"no census ({exc})"]
+        if others and not self.strangers:
+            self.strangers = others
+        self.moot = settled and seen and self.local and not self.strangers
+        return self.moot
+
+
 class RollCall:
     """Asks, in a thread, whether another run's conductor holds ROS domain ``domain_id``: start
     it as early as possible (discovery under load takes up to ~3 s); ``refusal`` is then the
     reason to refuse this run, or "" (also when the question could not be asked: the conductor
-    asks again itself)."""
+    asks again itself). It listens ``ROLL_CALL_S`` (``wait_s``), or until the census shows that
+    nobody can answer (``watch``, :class:`DomainWatch`: tell it the run's processes,
+    :meth:`own_processes`, and when the run is settled, :meth:`settle`)."""
 
     def __init__(self, domain_id: int, run_id: str, wait_s: float | None = None):
         import threading
@@ -271,10 +332,13 @@ class RollCall:
         self._stop = threading.Event()
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # DDS stays on this machine
         os.environ["ROS_DOMAIN_ID"] = str(domain_id)
+        self.watch = DomainWatch(domain_id)
 
         def ask():
             try:
-                wiring = other_run(domain_id, run_id, ROLL_CALL_S if wait_s is None else wait_s, self._stop)
+                wiring = other_run(
+                    domain_id, run_id, ROLL_CALL_S if wait_s is None else wait_s, self._stop, self.watch.look
+                )
             except Exception as exc:
                 self.error = f"roll call of ROS domain {domain_id} failed: {exc}"
                 return
@@ -285,6 +349,14 @@ class RollCall:
 
     def done(self) -> bool:
         return not self.thread.is_alive()
+
+    def own_processes(self, pids) -> None:
+        """This run's node processes (:meth:`DomainWatch.own_processes`)."""
+        self.watch.own_processes(pids)
+
+    def settle(self) -> None:
+        """This run's conductor sent t0 or ended (:meth:`DomainWatch.settle`)."""
+        self.watch.settle()
 
     def stop(self) -> None:
         """End the question now and wait for the thread (its DDS participant must close before
@@ -483,6 +555,8 @@ class Launcher:
         if self.roll_call is None and not self.network:
             self.roll_call = RollCall(int(env["ROS_DOMAIN_ID"]), self.run_id)
         roll_call = self.roll_call
+        if roll_call is not None:
+            roll_call.own_processes(pids.values())
         where = (
             "network discovery (environment untouched)"
             if self.network
@@ -541,6 +615,8 @@ class Launcher:
                 next_snapshot = now + 0.5
             if started is None:
                 started = self._read_t0(t0_file)
+                if started is not None and roll_call is not None:
+                    roll_call.settle()  # the conductor has claimed the domain
                 if started is not None and not self.quiet:
                     self.log(f"first tick after {started - self.launched:.2f} s (start-up)")
             rc = conductor.proc.poll()
@@ -622,10 +698,12 @@ class Launcher:
     def _refused_after_the_run(self, done: LaunchResult, roll_call: RollCall | None, pids: dict) -> LaunchResult:
         """A run shorter than the roll call's window (``ROLL_CALL_S``: discovery under load takes
         seconds) ended before the question was answered: wait for the answer (bounded by the
-        window), and if another run held the domain, this run failed - its nodes may have taken
-        that run's messages for their own - whatever its conductor reported."""
+        window; at once when the census shows that nobody can answer, :class:`DomainWatch`), and
+        if another run held the domain, this run failed - its nodes may have taken that run's
+        messages for their own - whatever its conductor reported."""
         if roll_call is None:
             return done
+        roll_call.settle()
         roll_call.thread.join(timeout=ROLL_CALL_S + 5.0)
         if not roll_call.refusal:
             return done

@@ -161,3 +161,112 @@ def alone_on_domain(domain: int, pid: int | None = None, environ=os.environ, shm
     except OSError:
         return False
     return all(pids <= own for pids in found.values())
+
+
+#: the kernel's tables of this network namespace's bound UDP sockets (IPv4, IPv6)
+UDP_TABLES = ("/proc/net/udp", "/proc/net/udp6")
+#: what makes Fast DDS discover beyond this machine whatever ROS_AUTOMATIC_DISCOVERY_RANGE says
+#: (peers named by address, a discovery server, an XML profile that may name either)
+_REMOTE_DISCOVERY = (
+    "ROS_STATIC_PEERS",
+    "ROS_DISCOVERY_SERVER",
+    "FASTRTPS_DEFAULT_PROFILES_FILE",
+    "FASTDDS_DEFAULT_PROFILES_FILE",
+)
+#: the profile file Fast DDS loads from the working directory when it is there
+DEFAULT_PROFILE_FILE = "DEFAULT_FASTRTPS_PROFILES.xml"
+
+
+def domain_port_block(domain: int) -> range:
+    """Every port the RTPS mapping gives domain ``domain``: PB + DG d .. PB + DG (d + 1) - 1
+    (discovery multicast d0 = 0, user multicast d2 = 1, each participant's metatraffic unicast
+    d1 + PG i = 10 + 2 i and user unicast d3 + PG i = 11 + 2 i)."""
+    low = PORT_BASE + DOMAIN_GAIN * domain
+    return range(low, low + DOMAIN_GAIN)
+
+
+def bound_udp_ports(texts: list[str]) -> dict[int, set[int]]:
+    """``/proc/net/udp`` and ``udp6``'s texts as local port -> the inodes of the sockets bound to it."""
+    out: dict[int, set[int]] = {}
+    for text in texts:
+        for line in text.splitlines()[1:]:
+            fields = line.split()
+            try:
+                port = int(fields[1].rsplit(":", 1)[1], 16)
+                out.setdefault(port, set()).add(int(fields[9]))
+            except (IndexError, ValueError):
+                continue
+    return out
+
+
+def _udp_texts() -> list[str]:
+    texts = []
+    for path in UDP_TABLES:
+        try:
+            with open(path, encoding="ascii", errors="replace") as fh:
+                texts.append(fh.read())
+        except FileNotFoundError:  # (no IPv6 in this kernel)
+            continue
+    return texts
+
+
+def socket_inodes(pids: set[int]) -> set[int]:
+    """The inodes of the sockets that the processes ``pids`` hold open (``/proc/PID/fd``)."""
+    out: set[int] = set()
+    for pid in pids:
+        try:
+            fds = os.listdir(f"/proc/{pid}/fd")
+        except OSError:  # gone
+            continue
+        for fd in fds:
+            try:
+                target = os.readlink(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue
+            if target.startswith("socket:["):
+                out.add(int(target[8:-1]))
+    return out
+
+
+def strangers_on_domain(
+    domain: int, own: set[int], pid: int | None = None, shm_dir: str = SHM_DIR, udp_texts: list[str] | None = None
+) -> tuple[bool, list[str]]:
+    """What this machine shows on ``domain`` beside the processes ``own``: (whether process
+    ``pid``, this one by default, holds a port of the domain - its participant is seen, so the
+    census reads the transport it uses -, the others). The others are each live participant of
+    another process (``"pid P (port N)"``) and each UDP socket bound in the domain's port block
+    (:func:`domain_port_block`) that is neither a participant's with a port file (its user unicast
+    port N or metatraffic N - 1) nor one of ``own``'s (``"udp port N"``): a participant without a
+    shared-memory port file (Fast DDS on UDP only, another rmw) still binds its domain's ports.
+    Raises OSError when the census cannot be read."""
+    pid = os.getpid() if pid is None else pid
+    found = domain_participants(domain, shm_dir)
+    seen = any(pid in pids for pids in found.values())
+    others = [
+        f"pid {', '.join(map(str, sorted(pids - own)))} (port {port})"
+        for port, pids in sorted(found.items())
+        if not pids <= own
+    ]
+    known = {p for port in found for p in (port - 1, port)}
+    block = domain_port_block(domain)
+    unknown = {
+        port: inodes
+        for port, inodes in bound_udp_ports(_udp_texts() if udp_texts is None else udp_texts).items()
+        if port in block and port not in known
+    }
+    if unknown:  # (only then the file descriptors of this run's processes)
+        mine = socket_inodes(own | {pid})
+        others += [f"udp port {port}" for port, inodes in sorted(unknown.items()) if not inodes <= mine]
+    return seen, others
+
+
+def discovery_stays_here(environ=os.environ, cwd: str | None = None) -> bool:
+    """Whether DDS discovery of a process with environment ``environ`` (working directory
+    ``cwd``) reaches no other machine: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, and neither peers
+    named by address, a discovery server nor a Fast DDS XML profile (which may name either: the
+    profile variables, or its default file in ``cwd``)."""
+    if environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "") != "LOCALHOST":
+        return False
+    if any(environ.get(name, "").strip() for name in _REMOTE_DISCOVERY):
+        return False
+    return not os.path.exists(os.path.join(os.getcwd() if cwd is None else cwd, DEFAULT_PROFILE_FILE))
