@@ -173,3 +173,157 @@ def test_the_claim_waits_for_a_rival_runs_wiring():
     rival = stand_in(False, {4242})
     rival.others["r123"] = {"run_id": "r123"}  # its wiring came (and did not refuse this run)
     assert c.Conductor._claimed(rival, 10.0)
+
+
+# ----------------------------------------------------------------------------- the launcher's roll call
+def _udp_line(port, inode):
+    """One line of /proc/net/udp (its columns: sl, local address:port in hex, remote, st, queues,
+    timer, retransmits, uid, timeout, inode, ...) for a socket bound to ``port``."""
+    return f"  1: 00000000:{port:04X} 00000000:0000 07 00000000:00000000 00:00000000 00000000  0  0 {inode} 2 0 0"
+
+
+UDP_HEADER = "  sl  local_address rem_address   st tx_queue rx_queue tr tm->when retrnsmt   uid  timeout inode"
+
+
+def test_the_port_block_of_a_domain_is_its_250_ports():
+    # domain 61: 7400 + 250 x 61 = 22650 (discovery multicast) .. 22899; participant 0's
+    # metatraffic unicast 22660 and user unicast 22661 within it
+    block = census.domain_port_block(61)
+    assert (block[0], block[-1]) == (22650, 22899)
+    assert 22660 in block and census.domain_port_range(61)[0] in block
+    assert 22900 not in block
+
+
+def test_bound_udp_ports_reads_the_kernels_table():
+    """A socket bound here shows in this machine's /proc/net/udp with its port and inode (the
+    inode of its file descriptor): a physical identity, not the code's output."""
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+        bound = census.bound_udp_ports(census._udp_texts())
+        assert os.fstat(s.fileno()).st_ino in bound[port]
+        assert os.fstat(s.fileno()).st_ino in census.socket_inodes({os.getpid()})
+    assert census.bound_udp_ports([UDP_HEADER + "\n" + _udp_line(0x7BAD, 42) + "\nbroken line\n"]) == {31661: {42}}
+
+
+def test_strangers_on_a_domain_are_other_processes_participants_and_sockets(tmp_path):
+    ports = census.domain_port_range(66)  # participant 0: 7400 + 250 x 66 + 11 = 23911
+    assert ports[0] == 23911
+    mine = _port_file(tmp_path, ports[0])
+    own_udp = [_udp_line(23910, 1), _udp_line(23911, 2)]  # its metatraffic and user unicast ports
+    with open(mine) as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        texts = [UDP_HEADER + "\n" + "\n".join(own_udp)]
+        assert census.strangers_on_domain(66, {os.getpid()}, shm_dir=str(tmp_path), udp_texts=texts) == (True, [])
+        # a socket in the domain's block that no port file explains and no own process holds: a
+        # participant without shared memory (UDP only, another rmw)
+        texts = [UDP_HEADER + "\n" + "\n".join(own_udp + [_udp_line(23913, 99999999)])]
+        assert census.strangers_on_domain(66, {os.getpid()}, shm_dir=str(tmp_path), udp_texts=texts) == (
+            True,
+            ["udp port 23913"],
+        )
+        # the same port held by one of this run's processes; another domain's port: nobody's business
+        import socket
+
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            own_inode = os.fstat(s.fileno()).st_ino
+            texts = [UDP_HEADER + "\n" + "\n".join(own_udp + [_udp_line(23913, own_inode), _udp_line(24161, 7)])]
+            assert census.strangers_on_domain(66, {os.getpid()}, shm_dir=str(tmp_path), udp_texts=texts) == (True, [])
+        # another process's participant (a user's node): named by its pid, unless it is one of this run's
+        user = _holder(_port_file(tmp_path, ports[1]), "my_tcu")
+        try:
+            texts = [UDP_HEADER + "\n" + "\n".join(own_udp + [_udp_line(23912, 5), _udp_line(23913, 6)])]
+            assert census.strangers_on_domain(66, {os.getpid()}, shm_dir=str(tmp_path), udp_texts=texts) == (
+                True,
+                [f"pid {user.pid} (port {ports[1]})"],
+            )
+            assert census.strangers_on_domain(66, {os.getpid(), user.pid}, shm_dir=str(tmp_path), udp_texts=texts) == (
+                True,
+                [],
+            )
+            # seen from the user's process: its own port is there, this one is a stranger
+            assert census.strangers_on_domain(66, {user.pid}, pid=user.pid, shm_dir=str(tmp_path), udp_texts=texts)[0]
+        finally:
+            user.kill()
+            user.wait()
+    # its own port not seen (no lock of this process): the census does not show its transport
+    assert census.strangers_on_domain(66, {os.getpid()}, shm_dir=str(tmp_path), udp_texts=[UDP_HEADER])[0] is False
+
+
+def test_discovery_stays_here_only_with_localhost_and_nothing_that_names_peers(tmp_path):
+    local = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    assert census.discovery_stays_here(local, str(tmp_path))
+    assert not census.discovery_stays_here({}, str(tmp_path))  # the default range is the subnet
+    assert not census.discovery_stays_here({"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}, str(tmp_path))
+    for name, value in (
+        ("ROS_STATIC_PEERS", "192.168.0.7"),
+        ("ROS_DISCOVERY_SERVER", "10.0.0.1:11811"),
+        ("FASTRTPS_DEFAULT_PROFILES_FILE", "/etc/fastdds.xml"),
+        ("FASTDDS_DEFAULT_PROFILES_FILE", "/etc/fastdds.xml"),
+    ):
+        assert not census.discovery_stays_here({**local, name: value}, str(tmp_path)), name
+    assert census.discovery_stays_here({**local, "ROS_STATIC_PEERS": ""}, str(tmp_path))
+    (tmp_path / census.DEFAULT_PROFILE_FILE).write_text("<profiles/>")  # Fast DDS loads it from the cwd
+    assert not census.discovery_stays_here(local, str(tmp_path))
+
+
+def test_the_roll_call_is_moot_once_settled_if_nobody_else_was_ever_on_the_domain(tmp_path):
+    """launcher.DomainWatch, the rule that ends the launcher's roll call before ROLL_CALL_S: only
+    after the run is settled (t0 sent: a run whose processes come later is younger and gives way
+    to this one's wiring), only if no look since the start saw anyone else (a run that was ending
+    or starting meanwhile may still answer), only with its own port seen and discovery local."""
+    from tractor_sim_ros.launcher import DomainWatch
+
+    local = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    ports = census.domain_port_range(67)
+    texts = [UDP_HEADER]
+
+    def watch(environ=local):
+        w = DomainWatch(67, environ=environ, shm_dir=str(tmp_path), udp_texts=texts)
+        w.own_processes([])
+        return w
+
+    quiet = watch()
+    assert not quiet.look()  # its participant not there yet: not settled either
+    quiet.settle()
+    assert not quiet.look()  # settled, but its own port not seen: the census cannot be read
+    mine = _port_file(tmp_path, ports[0])
+    with open(mine) as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        assert quiet.look() and quiet.moot and quiet.strangers == []
+
+        early = watch()
+        assert not early.look()  # alone, but its conductor has not claimed the domain yet
+        early.settle()
+        assert early.look()
+
+        remote = watch({})  # discovery beyond this machine: runs elsewhere are not in the census
+        remote.settle()
+        assert not remote.look()
+
+        ending = watch()  # another process on the domain once (a run ending, a user's node)
+        other = _holder(_port_file(tmp_path, ports[1]), "-m", "tractor_sim_ros.nodes.executables", "engine")
+        try:
+            assert not ending.look()
+        finally:
+            other.kill()
+            other.wait()
+        t = time.monotonic()  # the kernel drops its lock: the domain is this run's alone again ...
+        while census.domain_participants(67, str(tmp_path)).keys() != {ports[0]} and time.monotonic() - t < 5:
+            time.sleep(0.05)
+        assert census.domain_participants(67, str(tmp_path)).keys() == {ports[0]}
+        ending.settle()
+        assert not ending.look()  # ... but it was seen: the full window
+        assert ending.strangers == [f"pid {other.pid} (port {ports[1]})"]
+
+        hidden = watch()  # a participant without a port file (UDP only)
+        texts.append(UDP_HEADER + "\n" + _udp_line(ports[0] + 2, 99999999))  # (each table has its header)
+        hidden.settle()
+        assert not hidden.look() and hidden.strangers == [f"udp port {ports[0] + 2}"]
+        texts.pop()
+
+    unreadable = DomainWatch(67, environ=local, shm_dir=str(tmp_path / "none"), udp_texts=texts)
+    unreadable.settle()
+    assert not unreadable.look() and unreadable.strangers[0].startswith("no census")

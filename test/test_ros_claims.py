@@ -111,6 +111,39 @@ def test_startup_timeout_names_the_node_that_is_not_ready(procs):
     assert err.strip().splitlines()[-1].startswith("tractor-sim: error: "), err
 
 
+# ----------------------------------------------------------------------------- the roll call
+def test_a_short_launch_on_a_free_domain_does_not_wait_out_the_roll_call():
+    """A 0.1 s launch on a domain nobody else is on (this group's: its tests run one after
+    another) ends as soon as its nodes have ended: its roll call stops once the census shows
+    that nobody can answer it (launcher.DomainWatch, docs/how-to/ros.md), not at the end of its
+    window. The window here is WINDOW_S, far above any machine's start-up (a loaded machine's
+    1-7 s), so that the run ending before it is the rule's doing, whatever the load; the default
+    window (ROLL_CALL_S) is the same code with 3.5 s. The launch as ``tractor-sim launch`` makes
+    it (cli.launch: the roll call first, then the launcher), in this process."""
+    import time
+
+    from tractor_sim_ros.launcher import Launcher, RollCall
+    from tractor_sim_ros.nodes.launch_plan import RunRequest, new_run_id
+
+    window_s = 60.0
+    domain = int(os.environ["ROS_DOMAIN_ID"])
+    run_id = new_run_id()
+    t = time.monotonic()
+    roll_call = RollCall(domain, run_id, wait_s=window_s)
+    request = RunRequest(SCENARIO, duration_s=0.1, run_id=run_id)
+    lines: list[str] = []
+    try:
+        out = Launcher(request, domain_id=domain, quiet=True, log=lines.append, roll_call=roll_call).run()
+    finally:
+        roll_call.stop()
+    took_s = time.monotonic() - t
+    assert out.code == 0 and out.results["status"] == "ok", (out.message, lines)
+    assert out.results["ticks"] == 10  # 0.1 s of 10 ms ticks (config/scenarios/plough_1d.yaml)
+    assert roll_call.watch.moot and roll_call.watch.strangers == [], roll_call.watch.strangers
+    assert roll_call.refusal == "" and roll_call.error == ""
+    assert took_s < window_s / 2, took_s
+
+
 # ----------------------------------------------------------------------------- --domain-id
 def test_domain_id_reaches_every_node(procs, tmp_path):
     domain = str(200 + os.getpid() % 30)  # not this test process's domain (conftest: 40..89)
