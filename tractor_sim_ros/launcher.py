@@ -249,13 +249,20 @@ def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, m
         executor = SingleThreadedExecutor(context=ctx)
         executor.add_node(node)
         end = next_look = time.monotonic() + wait_s
+
+        def going_on() -> bool:
+            return time.monotonic() < end and not (stop is not None and stop.is_set())
+
         if moot is not None:
             next_look = time.monotonic()
-        while not found and time.monotonic() < end and not (stop is not None and stop.is_set()):
+        while not found and going_on():
             if time.monotonic() >= next_look:
                 next_look = time.monotonic() + CENSUS_EVERY_S
                 if moot():
                     executor.spin_once(timeout_sec=0)  # a wiring DDS has taken already is an answer
+                    answer = found[:1]  # (one coming later is a younger run's, which gives way)
+                    _quiet_graph(node, executor, going_on)
+                    found[:] = answer
                     break
             executor.spin_once(timeout_sec=0.02)
         executor.shutdown()
@@ -263,6 +270,20 @@ def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, m
         return found[0] if found else None
     finally:
         rclpy.try_shutdown(context=ctx)
+
+
+def _quiet_graph(node, executor, going_on) -> None:
+    """Spin ``node`` until the ROS graph it sees holds no other node, twice 20 ms apart (or
+    ``going_on()`` is false), so that its participant is destroyed while no discovery callback
+    runs: Fast DDS 2.14 destroying a participant waits for the callbacks in flight in a loop that
+    can starve them, holding the GIL, for minutes (eProsima/Fast-DDS#6513; a launcher spun 20
+    minutes so, its roll call's participant destroyed as its run's nodes left), and nodes that
+    leave are such callbacks."""
+    quiet = 0
+    while quiet < 2 and going_on():
+        executor.spin_once(timeout_sec=0.02)
+        alone = all(name == node.get_name() for name, _ns in node.get_node_names_and_namespaces())
+        quiet = quiet + 1 if alone else 0
 
 
 class DomainWatch:
