@@ -221,7 +221,8 @@ def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, m
     within ``wait_s`` (its wiring is transient-local: a live conductor delivers it to any new
     reader within tens of milliseconds on this machine); None if the domain is free (or
     ``stop``, a threading.Event, is set first, or ``moot``, a callable asked every
-    ``CENSUS_EVERY_S``, says that nobody can answer: :class:`DomainWatch`)."""
+    ``CENSUS_EVERY_S``, says that nobody can answer: :class:`DomainWatch`; its participant then
+    goes once the graph is quiet, :func:`_quiet_graph`, within ``wait_s``)."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticStatus
     from rclpy.executors import SingleThreadedExecutor
