@@ -99,7 +99,6 @@ def test_the_run_request_plans_what_plan_gives_and_reuses_its_loaded_scenario(tm
             "mode": "ros-processes",
             "bag_storage": "mcap",
             "views_rate_hz": 30.0,  # the default rate; no views_every_ticks (deprecated, not given)
-            "start_file": str(tmp_path / "t0_bus.json"),  # separate layout: the launcher's t0 bus (nodes.start_file)
         },
         run_id="rabc",
     )

@@ -477,7 +477,6 @@ class Launcher:
             )
             self.children.append(Child(name, proc))
         pids = {c.name: c.pid for c in self.children}
-        self._solve_t0_bus()  # separate layout: here, while the nodes start (nodes.start_file)
         # while the nodes start (seconds), ask whether another run holds the domain: if so, stop
         # them before any of them has published a thing (the conductor asks too, and keeps
         # listening: the later of two runs gives way)
@@ -597,22 +596,6 @@ class Launcher:
                 self.log(f"{what}: stopping every node", logging.ERROR)
                 return self._conductor_lost(tmp, pids, started, what)
             time.sleep(0.02)
-
-    def _solve_t0_bus(self) -> None:
-        """The t0 bus into the conductor's ``start_file`` (the separate layout's plan names one),
-        solved in a thread of this process while the nodes start (nodes.start_file)."""
-        path = self.run_plan.node("conductor").parameters.get("start_file", "") if self.run_plan else ""
-        if not path:
-            return
-        from .nodes.start_file import solve_in_background
-
-        r = self.request
-        if r.scenario is not None:
-            solve_in_background(path, lambda: r.scenario)
-        else:  # a request made without its scenario: loaded (in the thread) as the plan loaded it
-            from .plants import load_scenario
-
-            solve_in_background(path, lambda: load_scenario(r.scenario_path, dict(r.overrides), r.duration_s or None))
 
     @staticmethod
     def _read_t0(path: str) -> float | None:
@@ -775,8 +758,6 @@ class Launcher:
             per_process["+".join(st["nodes"])] = st["cpu_s"]
             if "profile" in st:  # TRACTOR_SIM_PROFILE_TICKS (nodes.profile): phase sums [s]
                 profiles["+".join(st["nodes"])] = st["profile"]
-            if "t0_bus" in st:  # the conductor's: from the launcher's file or solved (nodes.start_file)
-                results["t0_bus"] = st["t0_bus"]
             if "startup_monotonic_s" in st:  # nodes.executables.STARTUP_PHASES, from the nodes' start
                 phases["+".join(st["nodes"])] = {
                     k: v - self.launched for k, v in st["startup_monotonic_s"].items() if v is not None

@@ -126,13 +126,6 @@ PARAMETERS: dict[str, RunParameter] = {
         _C,
     ),
     "mode": RunParameter("string", "ros", "the `mode` written into the results", _CR),
-    "start_file": RunParameter(
-        "string",
-        "",
-        "take the t0 bus from this file when it was solved from this run's parameters "
-        "(tractor-sim launch, separate layout); missing, late or other: solve it here",
-        _C,
-    ),
 }
 _ROS_OWN = {"use_sim_time", "start_type_description_service"}
 
@@ -172,8 +165,6 @@ class RunConfig:
     deadline_policy: str = "strict"
     run_id: str = ""
     params_digest: str = ""
-    #: the t0 bus solved by the launcher (nodes.start_file); "": none
-    start_file: str = ""
 
     @property
     def observers(self) -> tuple[str, ...]:
@@ -522,7 +513,6 @@ def read_config(node, source: str = "--params-file", argv: list[str] | None = No
         v["deadline_policy"],
         v["run_id"],
         params_digest(scenario),
-        v["start_file"],
     )
 
 

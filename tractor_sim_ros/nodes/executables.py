@@ -71,19 +71,11 @@ def _params_source(args: list[str]) -> str:
 
 
 def _write_stats(
-    stats_dir: str,
-    names,
-    cpu_s: float,
-    wall_s: float,
-    ticks: int,
-    prof=None,
-    startup: dict | None = None,
-    notes: dict | None = None,
+    stats_dir: str, names, cpu_s: float, wall_s: float, ticks: int, prof=None, startup: dict | None = None
 ) -> None:
     """The process's CPU statistics, with ``prof`` (node or ``loop`` -> phase -> s, nodes.profile)
-    where its ticks went, with ``startup`` (:data:`STARTUP_PHASES` -> monotonic time [s])
-    when it reached each phase of its start and ``notes`` (the conductor's ``t0_bus``: where
-    its t0 bus came from), into ``stats_dir``."""
+    where its ticks went and with ``startup`` (:data:`STARTUP_PHASES` -> monotonic time [s])
+    when it reached each phase of its start, into ``stats_dir``."""
     if not stats_dir:
         return
     data = {
@@ -98,7 +90,6 @@ def _write_stats(
         data["profile"] = prof
     if startup:
         data["startup_monotonic_s"] = startup
-    data.update(notes or {})
     path = os.path.join(stats_dir, "-".join(names) + ".json")
     with open(path + ".tmp", "w", encoding="utf-8") as fh:
         json.dump(data, fh)
@@ -171,16 +162,13 @@ def _configure(names: list[str], loop, source: str, nodes: list, argv: list[str]
     return cfgs
 
 
-def _hosted_components(names, nodes, cfgs, loop, marks: dict | None = None, notes: dict | None = None):
+def _hosted_components(names, nodes, cfgs, loop, marks: dict | None = None):
     """The t0 bus, the components this process hosts and, with the conductor, what its roll
     call heard so far (:class:`RollCallStart`, else None): the conductor solves the start (and
     sends the bus); without it, build what each component can before the bus
     (``cosim.start.prepare_component``), wait for the conductor's bus and build each from it.
-    ``marks`` takes the monotonic times [s] of ``prepared`` and ``bus`` (:data:`STARTUP_PHASES`),
-    ``notes`` (a conductor hosting no component) ``t0_bus``: where its bus came from
-    (``nodes.start_file.conductor_bus``: from the launcher's file or solved)."""
+    ``marks`` takes the monotonic times [s] of ``prepared`` and ``bus`` (:data:`STARTUP_PHASES`)."""
     marks = {} if marks is None else marks
-    notes = {} if notes is None else notes
     from ..cosim.start import build_component, prepare_component, start
     from .participant import DomainProbe, InitialBusWaiter
 
@@ -189,16 +177,9 @@ def _hosted_components(names, nodes, cfgs, loop, marks: dict | None = None, note
     if "conductor" in names:
         # another run's /clock on the domain refuses this one before the conductor announces it;
         # the probe's wiring watch is the first part of the conductor's roll call (RollCallStart)
-        cfg = cfgs[names.index("conductor")]
-        probe = DomainProbe(nodes[names.index("conductor")], loop, cfg.run_id)
+        probe = DomainProbe(nodes[names.index("conductor")], loop, cfgs[names.index("conductor")].run_id)
         listening_since = time.monotonic()
-        if hosts:  # composed: the components are built here anyway (start_file's module doc)
-            components, bus0 = probe.solve(lambda: start(scenario))
-        else:  # the launcher may have solved the start meanwhile (nodes.start_file)
-            from .start_file import conductor_bus
-
-            components = []
-            bus0, notes["t0_bus"] = probe.solve(lambda: conductor_bus(scenario, cfg.start_file))
+        components, bus0 = probe.solve(lambda: start(scenario))
         marks["bus"] = time.monotonic()
         heard = RollCallStart(listening_since, tuple(probe.watch.others.values()))
         return bus0, {c.name: c for c in components if c.name in hosts}, heard
@@ -393,8 +374,7 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
         loop = WaitLoop(rclpy.get_default_context())
         cfgs = _configure(names, loop, source, nodes, argv)
         marks["configured"] = time.monotonic()
-        notes: dict = {}
-        bus0, hosted, heard = _hosted_components(names, nodes, cfgs, loop, marks, notes)
+        bus0, hosted, heard = _hosted_components(names, nodes, cfgs, loop, marks)
         if len(hosted) > 1:  # composed: the hosted components step through their kernels
             from .kernel_step import compile_steps
 
@@ -430,7 +410,7 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
         if conductor is not None and conductor.t_start:
             marks["t0"] = conductor.t_start
         cpu_s, wall_s = time.process_time() - cpu_from, time.monotonic() - wall0
-        _write_stats(cfgs[0].stats_dir, names, cpu_s, wall_s, ticks, prof, marks, notes)
+        _write_stats(cfgs[0].stats_dir, names, cpu_s, wall_s, ticks, prof, marks)
     except ConfigError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         code = EXIT_BAD_INPUT

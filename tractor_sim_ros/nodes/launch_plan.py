@@ -192,10 +192,6 @@ class RunRequest:
             "views_rate_hz": float(self.views_rate_hz),
             **({} if self.views_every_ticks < 0 else {"views_every_ticks": float(self.views_every_ticks)}),
         }
-        if not self.composed:  # the launcher solves the t0 bus beside the nodes (nodes.start_file)
-            from .start_file import START_FILE
-
-            conductor["start_file"] = os.path.join(work_dir, START_FILE)
         run = {
             "timeout_s": float(self.timeout_s),
             "startup_timeout_s": float(self.startup_timeout_s),
