@@ -1,8 +1,13 @@
 """``tractor-sim launch``: start the lockstep nodes, watch them, stop them, clean up.
 
 * Default: every node in its own process; ``composed``: all nodes in one process.
-* Each child runs in its own process group (its own session) and gets SIGTERM if the launcher
-  dies (PR_SET_PDEATHSIG), so no child outlives a run. DDS stays on this machine:
+* The separate layout's node processes are forked by one node host (:class:`NodeHost`,
+  ``nodes.node_host``), which imports what they all need once; each node is then the process
+  it would be on its own (its command line, its session, its exit code, rclpy in it), and
+  the launcher watches it as its own child: the host reports each fork and exit on a pipe.
+* Each node runs in its own process group (its own session) and gets SIGTERM if its parent
+  dies (PR_SET_PDEATHSIG; the host's nodes when the host dies, the host and a composed process
+  when the launcher dies), so no child outlives a run. DDS stays on this machine:
   ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a ROS_DOMAIN_ID are set for the children unless
   ``network`` is asked for (then the environment is passed on untouched).
 * On any failure or SIGINT/SIGTERM: SIGTERM to every child's group, SIGKILL after a grace
@@ -40,6 +45,8 @@ LINE = {"line_prefix": "tractor-sim launch"}
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_SIGINT, EXIT_SIGTERM = 0, 1, 2, 130, 143
 GRACE_S = 3.0
+#: How long the node host may take to import and fork every node (~0.5 s on an idle machine)
+HOST_FORK_S = 120.0
 #: How long the launcher listens for another run's conductor on the domain (Fast DDS discovery of
 #: a new participant on this machine: 20 ms to ~3 s, its announcement period, under load)
 ROLL_CALL_S = 3.5
@@ -293,10 +300,173 @@ class RollCall:
         self.thread.join(timeout=5.0)
 
 
+class NodeHost:
+    """The separate layout's node host (``nodes.node_host``): one process that imports what every
+    node needs once and forks the nodes, started like a node process was (a session of its own,
+    SIGTERM when the launcher dies), reporting on a pipe each node it forked (``forked ROLE PID``)
+    and each exit it reaped (``exited PID CODE``). :meth:`process` gives a node's stand-in for its
+    ``subprocess.Popen`` (:class:`HostedProcess`)."""
+
+    def __init__(self, cmd: list[str], env: dict):
+        from .nodes.node_host import REPORT_FD_ENV
+
+        read_fd, write_fd = os.pipe()
+        try:
+            self.proc = subprocess.Popen(
+                cmd,
+                env={**env, REPORT_FD_ENV: str(write_fd)},
+                start_new_session=True,
+                preexec_fn=_set_pdeathsig,
+                stdin=subprocess.DEVNULL,
+                pass_fds=(write_fd,),
+            )
+        except BaseException:
+            os.close(read_fd)
+            raise
+        finally:
+            os.close(write_fd)
+        os.set_blocking(read_fd, False)
+        self._fd: int | None = read_fd
+        self._buffer = b""
+        self.pids: dict[str, int] = {}  # role -> pid, as forked
+        self.codes: dict[int, int] = {}  # pid -> exit code, as reaped
+        self._pidfds: dict[int, int] = {}  # pid -> pidfd: whether a node lives once its host is gone
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def pump(self) -> None:
+        """Read what the host has written so far (never waits)."""
+        while self._fd is not None:
+            try:
+                data = os.read(self._fd, 65536)
+            except BlockingIOError:
+                return
+            if not data:  # the host is gone (or closed its end)
+                os.close(self._fd)
+                self._fd = None
+                return
+            self._buffer += data
+            *lines, self._buffer = self._buffer.split(b"\n")
+            for line in lines:
+                self._take(line.decode(errors="replace").split())
+
+    def _take(self, words: list[str]) -> None:
+        if len(words) == 3 and words[0] == "forked" and words[2].isdigit():
+            pid = int(words[2])
+            self.pids[words[1]] = pid
+            with contextlib.suppress(OSError, AttributeError):  # gone already: its exit line follows
+                self._pidfds[pid] = os.pidfd_open(pid)
+        elif len(words) == 3 and words[0] == "exited":
+            with contextlib.suppress(ValueError):
+                self.codes[int(words[1])] = int(words[2])
+
+    def gone(self) -> bool:
+        """The host has exited and said all it will say."""
+        self.pump()
+        return self._fd is None and self.proc.poll() is not None
+
+    def wait_forked(self, roles: list[str], timeout_s: float, stop) -> str:
+        """Wait until the host has forked every role: "" then, else why not (the host exited, it
+        took over ``timeout_s``, or ``stop()`` became true)."""
+        import select
+
+        deadline = time.monotonic() + timeout_s
+        while True:
+            self.pump()
+            if all(r in self.pids for r in roles):
+                return ""
+            if self.gone():
+                how = Launcher._describe(self.proc.returncode)
+                return f"the node host (pid {self.pid}) {how} before it forked every node"
+            if stop():
+                return "stopped"
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return f"the node host (pid {self.pid}) forked no node within {timeout_s:g} s"
+            if self._fd is not None:
+                select.select([self._fd], [], [], min(0.05, left))
+            else:
+                time.sleep(min(0.02, left))
+
+    def returncode_of(self, pid: int) -> int | None:
+        """The exit code of node ``pid`` (Popen's: -N for signal N), None while it runs."""
+        self.pump()
+        if pid in self.codes:
+            self._close_pidfd(pid)
+            return self.codes[pid]
+        if not self.gone():
+            return None
+        # the host died first (killed): its nodes got their parent-death signal, SIGTERM, and
+        # their exit codes went to whoever reaped them; gone is gone
+        if self._alive(pid):
+            return None
+        self.codes[pid] = -signal.SIGTERM
+        self._close_pidfd(pid)
+        return self.codes[pid]
+
+    def _alive(self, pid: int) -> bool:
+        fd = self._pidfds.get(pid)
+        if fd is not None:
+            import select
+
+            return not select.select([fd], [], [], 0)[0]  # a pidfd reads ready once its process exits
+        return Launcher._proc_state(pid) not in ("", "Z", "X")
+
+    def _close_pidfd(self, pid: int) -> None:
+        fd = self._pidfds.pop(pid, None)
+        if fd is not None:
+            os.close(fd)
+
+    def process(self, role: str) -> HostedProcess:
+        return HostedProcess(self, self.pids[role])
+
+    def close(self) -> None:
+        """Wait for the host (its nodes are gone: it exits), SIGKILL it after ``GRACE_S``, and
+        close the pipe and the pidfds."""
+        try:
+            self.proc.wait(timeout=GRACE_S)
+        except subprocess.TimeoutExpired:
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self.proc.wait(timeout=5.0)
+        self.pump()
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+        for pid in list(self._pidfds):
+            self._close_pidfd(pid)
+
+
+class HostedProcess:
+    """A node forked by the :class:`NodeHost`, as far as the launcher uses a ``subprocess.Popen``:
+    ``pid``, ``returncode``, ``poll()``, ``wait(timeout)`` (the exit code as the host reaped it)."""
+
+    def __init__(self, host: NodeHost, pid: int):
+        self.host = host
+        self.pid = pid
+        self.returncode: int | None = None
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            self.returncode = self.host.returncode_of(self.pid)
+        return self.returncode
+
+    def wait(self, timeout: float | None = None) -> int:
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while self.poll() is None:
+            if deadline is not None and time.monotonic() >= deadline:
+                raise subprocess.TimeoutExpired(f"node pid {self.pid}", timeout or 0.0)
+            time.sleep(0.01)
+        return self.returncode  # type: ignore[return-value]
+
+
 @dataclass
 class Child:
     name: str
-    proc: subprocess.Popen
+    proc: subprocess.Popen | HostedProcess
     shm: set = field(default_factory=set)
     reported: bool = False
 
@@ -341,6 +511,7 @@ class Launcher:
         self.roll_call = roll_call
         self.run_plan = None
         self.children: list[Child] = []
+        self.host: NodeHost | None = None  # the separate layout's (nodes.node_host)
         self.shm_at_start: set[str] | None = None  # the Fast DDS files before the first child
         self._signal: list[int] = []
 
@@ -376,6 +547,14 @@ class Launcher:
             composed = [("composed", base + [n for n in names if n not in own] + ros)]
             return composed + [(n, base + [n] + ros) for n in own]
         return [(name, base + [name] + ros) for name in names]
+
+    def _host_command(self, commands: list[tuple[str, list[str]]]) -> list[str]:
+        """The node host's command line: a node's, with ``--host`` and every role (the census
+        reads its params file and its ``conductor``: nodes.census; each node it forks takes its
+        own command line, nodes.node_host)."""
+        first = commands[0][1]
+        i = first.index("--ros-args")
+        return first[: i - 1] + ["--host"] + [name for name, _ in commands] + first[i:]
 
     # ------------------------------------------------------------------ process management
     def _on_signal(self, signum, _frame):
@@ -416,6 +595,8 @@ class Launcher:
                 c.proc.wait(timeout=5.0)
             except subprocess.TimeoutExpired:
                 pass
+        if self.host is not None:  # its nodes gone, it exits (SIGKILLed after a grace period)
+            self.host.close()
 
     def _cleanup_shm(self) -> list[str]:
         candidates: set[str] = set()
@@ -471,18 +652,34 @@ class Launcher:
         self.shm_at_start = _shm_files()
         env = child_environment(os.environ, self.network, self.domain_id)
         self.launched = time.monotonic()
-        for name, cmd in self._commands(params):
-            proc = subprocess.Popen(
-                cmd, env=env, start_new_session=True, preexec_fn=_set_pdeathsig, stdin=subprocess.DEVNULL
-            )
-            self.children.append(Child(name, proc))
-        pids = {c.name: c.pid for c in self.children}
+        commands = self._commands(params)
+        if self.request.composed:
+            for name, cmd in commands:
+                proc = subprocess.Popen(
+                    cmd, env=env, start_new_session=True, preexec_fn=_set_pdeathsig, stdin=subprocess.DEVNULL
+                )
+                self.children.append(Child(name, proc))
+        else:  # one process imports, then forks every node (nodes.node_host)
+            self.host = NodeHost(self._host_command(commands), env)
         # while the nodes start (seconds), ask whether another run holds the domain: if so, stop
         # them before any of them has published a thing (the conductor asks too, and keeps
         # listening: the later of two runs gives way)
         if self.roll_call is None and not self.network:
             self.roll_call = RollCall(int(env["ROS_DOMAIN_ID"]), self.run_id)
         roll_call = self.roll_call
+        if self.host is not None:
+            why = self.host.wait_forked([n for n, _ in commands], HOST_FORK_S, lambda: bool(self._signal))
+            self.children = [Child(n, self.host.process(n)) for n, _ in commands if n in self.host.pids]
+            if why:
+                pids = {c.name: c.pid for c in self.children} | {"host": self.host.pid}
+                if self._signal:
+                    signum = self._signal[0]
+                    self.log(f"{signal.Signals(signum).name}: stopping every node", logging.WARNING)
+                    code = EXIT_SIGINT if signum == signal.SIGINT else EXIT_SIGTERM
+                    return LaunchResult(code, None, f"stopped by {signal.Signals(signum).name}", pids)
+                self.log(f"{why}: stopping every node", logging.ERROR)
+                return LaunchResult(EXIT_FAILED, None, why, pids)
+        pids = {c.name: c.pid for c in self.children}
         where = (
             "network discovery (environment untouched)"
             if self.network
@@ -492,6 +689,7 @@ class Launcher:
             self.log(
                 f"{'composed' if self.request.composed else 'separate processes'}, {where}; "
                 + ", ".join(f"{n} pid {p}" for n, p in pids.items())
+                + (f"; forked by their node host pid {self.host.pid}" if self.host is not None else "")
                 + (f"; left out (external): {', '.join(self.request.without)}" if self.request.without else "")
             )
             views_on = (

@@ -132,15 +132,24 @@ def own_run_processes(pid: int | None = None) -> set[int]:
     """The processes of this run as far as this machine shows them: this one, its parent (the
     launcher, whose roll call is a participant too) and the parent's other children started
     with one of this process's ``--params-file`` files (every node of a ``tractor-sim launch``
-    gets the same one). Any other process is a stranger's, however it was started."""
+    gets the same one). A parent with that params file too is the separate layout's node host
+    (``nodes.node_host``, which forks the nodes): then its parent, the launcher, is the run's,
+    and so are the launcher's other children with the file. Any other process is a stranger's,
+    however it was started."""
     pid = os.getpid() if pid is None else pid
     parent = _parent(pid)
     own = {pid, parent}
     mine = _params_files(pid)
     if not mine or parent <= 1:
         return own
+    parents = {parent}
+    if _params_files(parent) & mine:  # a node host: the launcher is its parent
+        launcher = _parent(parent)
+        if launcher > 1:
+            own.add(launcher)
+            parents.add(launcher)
     for entry in os.listdir("/proc"):
-        if entry.isdigit() and int(entry) not in own and _parent(int(entry)) == parent:
+        if entry.isdigit() and int(entry) not in own and _parent(int(entry)) in parents:
             if _params_files(int(entry)) & mine:
                 own.add(int(entry))
     return own

@@ -10,6 +10,9 @@ process (composed mode: one context, one wait set for all of them)::
 
     python -m tractor_sim_ros.nodes.executables conductor engine tcu ... --ros-args ...
 
+``--host`` before the roles makes the process a node host instead (``nodes.node_host``, the
+separate layout of ``tractor-sim launch``): it imports once and forks one process per role.
+
 Exit codes: 0 done, 1 the run failed (the message names who), 2 bad parameters (before t0),
 130/143 stopped by SIGINT/SIGTERM.
 """
@@ -528,5 +531,10 @@ def run(args: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
+    if "--host" in sys.argv[1 : sys.argv.index("--ros-args") if "--ros-args" in sys.argv else None]:
+        # the separate layout's node host (nodes.node_host): imports once, forks a node per role
+        from .node_host import main as host_main
+
+        sys.exit(host_main())
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     main()

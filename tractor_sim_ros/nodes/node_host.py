@@ -1,0 +1,282 @@
+"""The node host of ``tractor-sim launch``'s separate layout: one process imports what every node
+needs once, then forks one child per node, and each child becomes that node::
+
+    python -m tractor_sim_ros.nodes.executables --host conductor engine tcu ... --ros-args --params-file F ...
+
+Why: seven node processes started at once on a small machine spend most of their start-up
+importing the same modules (the interpreter's, numpy, this package, rclpy and the message
+classes: ~0.4 s of CPU each, docs/reference/speed.md "Start-up"); a forked child has them
+already, its memory shared with the host's until written.
+
+A child is the node its own process would be (``python -m tractor_sim_ros.nodes.executables
+ROLE --ros-args ...``): a session of its own (``setsid``: the launcher signals its group), SIGTERM
+when its parent (the host) dies (PR_SET_PDEATHSIG), that command line in ``/proc/PID/cmdline``
+(written over the host's, which is longer: ``ps`` and ``nodes.census`` read it), its role as
+its name (``comm``, PR_SET_NAME: ``ps``/``top`` show it), ``rclpy.init`` and everything after it
+in the child, its exit code. The host makes no ROS context, no DDS participant and no Python
+thread. It reports to the launcher on the pipe whose descriptor ``TRACTOR_SIM_NODE_HOST_FD``
+names, one line per event: ``forked ROLE PID`` per child, then ``exited PID CODE`` as it reaps
+each (the code as ``subprocess.Popen.returncode`` gives it: ``-N`` for death by signal N), and it
+exits 0 once every child is gone. It dies with the launcher (the launcher's PR_SET_PDEATHSIG),
+and its children with it.
+
+Fork safety: the host forks from its only Python thread. ``import numpy`` may start OpenBLAS's
+worker threads (OpenBLAS stops them in its own ``pthread_atfork`` handler and starts them again
+when next needed) and ``import rclpy`` loads LTTng-UST (ros2_tracing's tracer, linked into rcl
+and rmw), whose library constructor starts its two session-daemon listener threads: the host
+calls LTTng-UST's own fork protocol around each ``fork`` (``ust_before_fork`` takes its locks
+and blocks signals, ``ust_after_fork_child`` starts a fresh tracer in the child, as
+``liblttng-ust-fork.so`` does for a program that forks). Any other thread, or those without the
+protocol, and the host does not fork into the node: the child ``exec``\\ s the node's own
+process (the layout without the host, slower, never unsafe) and the host says so on stderr.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import gc
+import importlib
+import os
+import signal
+import sys
+import threading
+
+#: the environment variable naming the descriptor of the launcher's pipe
+REPORT_FD_ENV = "TRACTOR_SIM_NODE_HOST_FD"
+#: the option that makes ``nodes.executables`` a node host (before ``--ros-args``)
+HOST_OPTION = "--host"
+#: the module a node's own process runs (``python -m ...``), whose command line a child takes
+NODE_MODULE = "tractor_sim_ros.nodes.executables"
+_PR_SET_PDEATHSIG, _PR_SET_NAME = 1, 15
+#: what a node process imports before its first tick, beyond ``nodes.executables`` itself: rclpy,
+#: the message classes (``wire``), the loop, the actors of every role, the start's solver, the
+#: plant and its models. A module that cannot be imported here is left to the child (which fails
+#: on it as its own process would).
+PRELOAD = (
+    "rclpy",
+    "rclpy.node",
+    "rclpy.duration",
+    "rclpy.parameter",
+    "rclpy.executors",
+    "rcl_interfaces.msg",
+    "tractor_sim_ros.wire",
+    "tractor_sim_ros.nodes.loop",
+    "tractor_sim_ros.nodes.participant",
+    "tractor_sim_ros.nodes.conductor",
+    "tractor_sim_ros.nodes.recorder",
+    "tractor_sim_ros.nodes.views",
+    "tractor_sim_ros.nodes.kernel_step",
+    "tractor_sim_ros.nodes.census",
+    "tractor_sim_ros.cosim.start",
+    "tractor_sim_ros.plants",
+    "tractor_sim_ros.tractor.plant",
+)
+
+
+def _tasks() -> set[int]:
+    """The thread ids of this process (/proc/self/task)."""
+    try:
+        return {int(t) for t in os.listdir("/proc/self/task")}
+    except OSError:
+        return set()
+
+
+class LttngFork:
+    """LTTng-UST's fork protocol: ``ust_before_fork``, ``ust_after_fork_parent`` and
+    ``ust_after_fork_child`` (``lttng_ust_...`` from LTTng-UST 2.13 on) of the liblttng-ust this
+    process has loaded (/proc/self/maps); nothing to do where none is loaded, ``usable`` False
+    where one is loaded without them."""
+
+    NAMES = (
+        ("ust_before_fork", "ust_after_fork_parent", "ust_after_fork_child"),
+        ("lttng_ust_before_fork", "lttng_ust_after_fork_parent", "lttng_ust_after_fork_child"),
+    )
+
+    def __init__(self) -> None:
+        self.functions: tuple | None = None
+        self._sigset = ctypes.create_string_buffer(256)  # a sigset_t (128 bytes on glibc), with room
+        loaded = self._loaded()
+        self.usable = not loaded
+        for path in loaded:
+            try:  # RTLD_NOLOAD: the copy loaded already (an auditwheel'd wheel may ship several)
+                lib = ctypes.CDLL(path, mode=os.RTLD_NOLOAD | os.RTLD_LAZY)
+            except OSError:
+                continue
+            for names in self.NAMES:
+                try:
+                    self.functions = tuple(getattr(lib, n) for n in names)
+                except AttributeError:
+                    continue
+                self.usable = True
+                return
+
+    @staticmethod
+    def _loaded() -> list[str]:
+        """The LTTng-UST libraries in this process's memory map."""
+        found: list[str] = []
+        try:
+            with open("/proc/self/maps", encoding="utf-8", errors="replace") as fh:
+                for line in fh:
+                    parts = line.split(None, 5)
+                    path = parts[5].strip() if len(parts) == 6 else ""
+                    if os.path.basename(path).startswith("liblttng-ust") and path not in found:
+                        found.append(path)
+        except OSError:
+            pass
+        return found
+
+    def fork(self) -> int:
+        """``os.fork()`` inside the protocol; 0 in the child, the child's process id in the host."""
+        if self.functions is None:
+            return os.fork()
+        before, parent, child = self.functions
+        before(self._sigset)
+        try:
+            pid = os.fork()
+        except BaseException:
+            parent(self._sigset)
+            raise
+        (child if pid == 0 else parent)(self._sigset)
+        return pid
+
+
+def preload() -> tuple[set[int], list[str]]:
+    """Import what every node needs (``nodes.executables``, :data:`PRELOAD`) and tell which
+    threads came with it: the ids of the threads that numpy's OpenBLAS and rclpy's LTTng-UST
+    started (known fork-safe, module doc) and the problems that make a fork unsafe (a Python
+    thread, any other OS thread); the modules that fail to import are left to the children."""
+    main_only = _tasks()
+    import numpy  # noqa: F401  (OpenBLAS's workers, if any, start here)
+
+    known = _tasks() - main_only
+    from . import executables
+
+    executables.light_type_support_import()  # before the first message class, as a node does
+    before_rclpy = _tasks()
+    for name in PRELOAD:
+        try:
+            importlib.import_module(name)
+        except Exception:  # the child's own import says what is wrong
+            pass
+        if name == "rclpy":  # LTTng-UST's listeners start with its libraries
+            known |= _tasks() - before_rclpy
+    problems = []
+    if threading.active_count() != 1:
+        problems.append(f"{threading.active_count()} Python threads")
+    others = _tasks() - main_only - known
+    if others:
+        problems.append(f"{len(others)} thread(s) started by the imports after rclpy's")
+    return known, problems
+
+
+def _node_argv(argv: list[str], role: str) -> list[str]:
+    """The node's own command line (the launcher's for its own process): the host's with the
+    host option and every other role left out."""
+    end = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
+    head = [a for a in argv[1:end] if a != HOST_OPTION and a.startswith("-")]
+    return [sys.executable, "-m", NODE_MODULE, *head, role, *argv[end:]]
+
+
+def set_cmdline(args: list[str]) -> bool:
+    """Write ``args`` over this process's command line (the memory /proc/self/cmdline reads,
+    between ``arg_start`` and ``arg_end`` of /proc/self/stat, fields 48 and 49), the rest filled
+    with NULs; nothing where it does not fit or cannot be read. True if written."""
+    try:
+        with open("/proc/self/stat", encoding="ascii", errors="replace") as fh:
+            stat = fh.read()
+        fields = stat[stat.rfind(")") + 2 :].split()  # fields[0] is field 3
+        start, end = int(fields[48 - 3]), int(fields[49 - 3])
+    except (OSError, ValueError, IndexError):
+        return False
+    data = b"\0".join(os.fsencode(a) for a in args) + b"\0"
+    if start <= 0 or end <= start or len(data) > end - start:
+        return False
+    ctypes.memmove(start, data.ljust(end - start, b"\0"), end - start)
+    return True
+
+
+def _become(role: str, argv: list[str], host_pid: int, report_fd: int, forked: bool) -> None:
+    """In the child: be the node ``role`` until its run ends; never returns (``os._exit``)."""
+    code = 1
+    try:
+        os.close(report_fd)
+        os.setsid()  # its own session and process group, as the launcher gave each node process
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+        if os.getppid() != host_pid:  # the host died before the line above: so does the node
+            os._exit(128 + signal.SIGTERM)
+        node_argv = _node_argv(argv, role)
+        if not forked:  # a fork unsafe to go on from: the node's own process
+            os.execv(sys.executable, node_argv)
+        libc.prctl(_PR_SET_NAME, os.fsencode(role)[:15], 0, 0, 0)
+        set_cmdline(node_argv)
+        # a new process's dispositions (the host's: SIGINT and SIGTERM by default)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # as nodes.executables' __main__
+        from . import executables
+
+        sys.argv = [executables.__file__, *node_argv[3:]]  # as runpy leaves it for `-m module ROLE ...`
+        executables.main(list(sys.argv))  # ends the process (os._exit with the run's code)
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 1
+    except BaseException:
+        import traceback
+
+        traceback.print_exc()
+    finally:
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        finally:
+            os._exit(code)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The host: import once, fork a child per role named before ``--ros-args``, report each
+    fork and each exit on the launcher's pipe, return 0 once every child is gone (1 when it
+    could not fork them all)."""
+    argv = list(sys.argv if argv is None else argv)
+    end = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
+    roles = [a for a in argv[1:end] if not a.startswith("-")]
+    fd_text = os.environ.pop(REPORT_FD_ENV, "")
+    report_fd = int(fd_text) if fd_text.isdigit() else os.open(os.devnull, os.O_WRONLY)
+    # the host is killed, not stopped: SIGINT and SIGTERM end it (its children get their
+    # parent-death signal); a node sets its own handlers
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _known, problems = preload()
+    lttng = LttngFork()
+    if not lttng.usable:
+        problems.append("LTTng-UST is loaded without its fork functions")
+    forked = not problems
+    if problems:
+        print(
+            f"tractor_sim_ros node host: {'; '.join(problems)}: each node execs its own process instead",
+            file=sys.stderr,
+            flush=True,
+        )
+    sys.stdout.flush()
+    sys.stderr.flush()
+    gc.freeze()  # the imported objects stay out of the children's collections (no copy of their pages)
+    host_pid = os.getpid()
+    children: dict[int, str] = {}
+    for role in roles:
+        try:
+            pid = lttng.fork() if forked else os.fork()
+        except OSError as exc:
+            print(f"tractor_sim_ros node host: cannot fork {role}: {exc}", file=sys.stderr, flush=True)
+            break
+        if pid == 0:
+            _become(role, argv, host_pid, report_fd, forked)
+        children[pid] = role
+        os.write(report_fd, f"forked {role} {pid}\n".encode())
+    code = 0 if len(children) == len(roles) else 1
+    while children:
+        try:
+            pid, status = os.wait()
+        except ChildProcessError:
+            break
+        if children.pop(pid, None) is not None:
+            os.write(report_fd, f"exited {pid} {os.waitstatus_to_exitcode(status)}\n".encode())
+    os.close(report_fd)
+    return code
