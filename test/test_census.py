@@ -5,8 +5,10 @@ The port numbers are the RTPS mapping's (OMG DDSI-RTPS 2.3, 9.6.1.1, Fast DDS's 
 PB = 7400, DG = 250, PG = 2, d3 = 11), checked by hand; the files are made here and locked with
 ``flock`` as Fast DDS locks its ``_el`` files, so ``/proc/locks`` lists this test's processes."""
 
+import contextlib
 import fcntl
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -173,3 +175,31 @@ def test_the_claim_waits_for_a_rival_runs_wiring():
     rival = stand_in(False, {4242})
     rival.others["r123"] = {"run_id": "r123"}  # its wiring came (and did not refuse this run)
     assert c.Conductor._claimed(rival, 10.0)
+
+
+def test_a_node_host_and_its_launcher_are_the_run_of_the_nodes_it_forked(tmp_path):
+    """The separate layout's tree (nodes.node_host): this process (the launcher) -> a host with
+    the params file on its command line -> two nodes with it. A node's run: itself, the other
+    node, the host and the launcher; not a process of the launcher's with another params file."""
+    params, other = str(tmp_path / "run.yaml"), str(tmp_path / "other.yaml")
+    node = "import time; time.sleep(30)"
+    host_code = (
+        "import subprocess, sys, time\n"
+        f"kids = [subprocess.Popen([sys.executable, '-c', {node!r}, '--params-file', {params!r}]) for _ in range(2)]\n"
+        "print(' '.join(str(k.pid) for k in kids), flush=True)\n"
+        "time.sleep(30)\n"
+    )
+    argv = [sys.executable, "-c", host_code, "--host", "a", "b", "--params-file", params]
+    host = subprocess.Popen(argv, stdout=subprocess.PIPE, text=True)
+    stranger = subprocess.Popen([sys.executable, "-c", node, "--params-file", other])
+    nodes: list[int] = []
+    try:
+        nodes += [int(x) for x in host.stdout.readline().split()]
+        assert census.own_run_processes(nodes[0]) == {*nodes, host.pid, os.getpid()}
+    finally:
+        for pid in nodes:  # the host's children: not this process's to wait for
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        for p in (host, stranger):
+            p.kill()
+            p.wait()

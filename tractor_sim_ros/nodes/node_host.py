@@ -15,20 +15,23 @@ when its parent (the host) dies (PR_SET_PDEATHSIG), that command line in ``/proc
 its name (``comm``, PR_SET_NAME: ``ps``/``top`` show it), ``rclpy.init`` and everything after it
 in the child, its exit code. The host makes no ROS context, no DDS participant and no Python
 thread. It reports to the launcher on the pipe whose descriptor ``TRACTOR_SIM_NODE_HOST_FD``
-names, one line per event: ``forked ROLE PID`` per child, then ``exited PID CODE`` as it reaps
+names, one line per event: ``forked ROLE PID`` per child once it is the node's process (its
+session, its parent-death signal, its command line), then ``exited PID CODE`` as it reaps
 each (the code as ``subprocess.Popen.returncode`` gives it: ``-N`` for death by signal N), and it
 exits 0 once every child is gone. It dies with the launcher (the launcher's PR_SET_PDEATHSIG),
 and its children with it.
 
-Fork safety: the host forks from its only Python thread. ``import numpy`` may start OpenBLAS's
-worker threads (OpenBLAS stops them in its own ``pthread_atfork`` handler and starts them again
-when next needed) and ``import rclpy`` loads LTTng-UST (ros2_tracing's tracer, linked into rcl
-and rmw), whose library constructor starts its two session-daemon listener threads: the host
-calls LTTng-UST's own fork protocol around each ``fork`` (``ust_before_fork`` takes its locks
-and blocks signals, ``ust_after_fork_child`` starts a fresh tracer in the child, as
-``liblttng-ust-fork.so`` does for a program that forks). Any other thread, or those without the
-protocol, and the host does not fork into the node: the child ``exec``\\ s the node's own
-process (the layout without the host, slower, never unsafe) and the host says so on stderr.
+Fork safety: the host forks from its only Python thread, and knows every other thread of its
+own: importing numpy and scipy may start OpenBLAS's worker threads (each of their copies of
+OpenBLAS stops its workers in its own ``pthread_atfork`` handler and starts them again at its
+next call: test/test_node_host.py checks it), and ``import rclpy`` loads LTTng-UST
+(ros2_tracing's tracer, linked into rcl and rmw), whose library constructor starts its two
+session-daemon listener threads: the host calls LTTng-UST's own fork protocol around each
+``fork`` (``ust_before_fork`` takes its locks and blocks signals, ``ust_after_fork_child``
+starts a fresh tracer in the child), as ``liblttng-ust-fork.so`` does for a program that forks.
+Any other thread (by the module whose import started it), or LTTng-UST without its protocol,
+and the host does not go on from the fork: each child execs the node's own process
+(slower, as without the host) and the host says why on stderr.
 """
 
 from __future__ import annotations
@@ -48,18 +51,24 @@ HOST_OPTION = "--host"
 #: the module a node's own process runs (``python -m ...``), whose command line a child takes
 NODE_MODULE = "tractor_sim_ros.nodes.executables"
 _PR_SET_PDEATHSIG, _PR_SET_NAME = 1, 15
-#: what a node process imports before its first tick, beyond ``nodes.executables`` itself: rclpy,
-#: the message classes (``wire``), the loop, the actors of every role, the start's solver, the
-#: plant and its models. A module that cannot be imported here is left to the child (which fails
-#: on it as its own process would).
+#: what a node process imports before its first tick, beyond ``nodes.executables`` itself (the
+#: modules a forked node of plough_1d still imported, listed from its ``sys.modules``): rclpy,
+#: the message classes (``wire``; the services' and type descriptions' that rclpy's parameter
+#: and type services use), the loop, the actors of every role, the start's solver, the plant,
+#: its models and the scipy parts that the conductor's t0 solve and the engine's maps use. A
+#: module that cannot be imported here is left to the child (which fails on it as its own
+#: process would).
 PRELOAD = (
-    "rclpy",
+    "rclpy",  # with rcl and rmw, LTTng-UST: its listener threads (LttngFork)
     "rclpy.node",
     "rclpy.duration",
     "rclpy.parameter",
     "rclpy.executors",
     "rcl_interfaces.msg",
+    "service_msgs.msg",
+    "type_description_interfaces.msg",
     "tractor_sim_ros.wire",
+    "tractor_sim_ros.nodes.ros_logging",
     "tractor_sim_ros.nodes.loop",
     "tractor_sim_ros.nodes.participant",
     "tractor_sim_ros.nodes.conductor",
@@ -68,9 +77,39 @@ PRELOAD = (
     "tractor_sim_ros.nodes.kernel_step",
     "tractor_sim_ros.nodes.census",
     "tractor_sim_ros.cosim.start",
+    "tractor_sim_ros.cosim.deprecation",
     "tractor_sim_ros.plants",
     "tractor_sim_ros.tractor.plant",
+    "tractor_sim_ros.tractor.engine_tests",
+    "tractor_sim_ros.tractor.urdf",
+    "tractor_sim_ros.tractor.views",
+    "rosbags.serde.primitives",
+    "encodings.ascii",
 )
+#: the modules whose import may start OpenBLAS's worker threads (numpy's copy of OpenBLAS and
+#: scipy's: each stops its workers in its ``pthread_atfork`` handler before a fork and starts
+#: them again at its next call; test/test_node_host.py checks it), imported first: the scipy
+#: parts the conductor's t0 solve and the engine's maps use
+BLAS_MODULES = ("numpy", "scipy.optimize", "scipy.interpolate", "scipy.special", "scipy.fft")
+
+
+def load_type_support() -> int:
+    """Load the C type support of every ROS message and service class imported so far (what
+    rclpy does at a class's first publisher, subscription or service: ``__import_type_support__``
+    of its metaclass, once per class); how many classes."""
+    count = 0
+    for name, module in list(sys.modules.items()):
+        if module is None or not name.endswith((".msg", ".srv")):
+            continue
+        for attr in dir(module):
+            load = getattr(type(getattr(module, attr, None)), "__import_type_support__", None)
+            if load is not None:
+                try:
+                    load()
+                    count += 1
+                except Exception:  # the child's own first use says what is wrong
+                    pass
+    return count
 
 
 def _tasks() -> set[int]:
@@ -140,33 +179,43 @@ class LttngFork:
         return pid
 
 
-def preload() -> tuple[set[int], list[str]]:
-    """Import what every node needs (``nodes.executables``, :data:`PRELOAD`) and tell which
-    threads came with it: the ids of the threads that numpy's OpenBLAS and rclpy's LTTng-UST
-    started (known fork-safe, module doc) and the problems that make a fork unsafe (a Python
-    thread, any other OS thread); the modules that fail to import are left to the children."""
-    main_only = _tasks()
-    import numpy  # noqa: F401  (OpenBLAS's workers, if any, start here)
+def preload() -> tuple[dict[str, set[int]], list[str]]:
+    """Import what every node needs (:data:`BLAS_MODULES`, ``nodes.executables``,
+    :data:`PRELOAD`, the message classes' type support) and say which threads came with it:
+    ``blas`` (OpenBLAS's workers, started by :data:`BLAS_MODULES`) and ``lttng`` (LTTng-UST's
+    listeners, started by ``import rclpy``), known to be safe across a fork (module doc), and
+    the problems that make a fork unsafe: a Python thread, any other thread (by the module whose
+    import started it). A module that fails to import is left to the children."""
+    threads: dict[str, set[int]] = {"blas": set(), "lttng": set()}
+    problems: list[str] = []
+    seen = _tasks()
 
-    known = _tasks() - main_only
-    from . import executables
-
-    executables.light_type_support_import()  # before the first message class, as a node does
-    before_rclpy = _tasks()
-    for name in PRELOAD:
+    def load(name: str, kind: str | None) -> None:
         try:
             importlib.import_module(name)
         except Exception:  # the child's own import says what is wrong
             pass
-        if name == "rclpy":  # LTTng-UST's listeners start with its libraries
-            known |= _tasks() - before_rclpy
-    problems = []
+        new = _tasks() - seen
+        seen.update(new)
+        if new and kind is not None:
+            threads[kind] |= new
+        elif new:
+            problems.append(f"{len(new)} thread(s) started by importing {name}")
+
+    for name in BLAS_MODULES:
+        load(name, "blas")
+    load(NODE_MODULE, None)
+    from . import executables
+
+    executables.light_type_support_import()  # before the first message class, as a node does
+    for name in PRELOAD:
+        load(name, "lttng" if name == "rclpy" else None)
+    load_type_support()
+    if _tasks() - seen:
+        problems.append("thread(s) started by loading the messages' type support")
     if threading.active_count() != 1:
         problems.append(f"{threading.active_count()} Python threads")
-    others = _tasks() - main_only - known
-    if others:
-        problems.append(f"{len(others)} thread(s) started by the imports after rclpy's")
-    return known, problems
+    return threads, problems
 
 
 def _node_argv(argv: list[str], role: str) -> list[str]:
@@ -195,11 +244,15 @@ def set_cmdline(args: list[str]) -> bool:
     return True
 
 
-def _become(role: str, argv: list[str], host_pid: int, report_fd: int, forked: bool) -> None:
-    """In the child: be the node ``role`` until its run ends; never returns (``os._exit``)."""
+def _become(role: str, argv: list[str], host_pid: int, ready_fd: int, inherited: list[int], forked: bool) -> None:
+    """In the child: be the node ``role`` until its run ends; never returns (``os._exit``).
+    ``ready_fd`` is closed once it is the node's process (its session, its parent-death signal,
+    its command line and name): the host reports the fork only then, so that the launcher never
+    signals a group that does not exist yet. ``inherited``: the host's descriptors it closes."""
     code = 1
     try:
-        os.close(report_fd)
+        for fd in inherited:
+            os.close(fd)
         os.setsid()  # its own session and process group, as the launcher gave each node process
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
@@ -207,9 +260,11 @@ def _become(role: str, argv: list[str], host_pid: int, report_fd: int, forked: b
             os._exit(128 + signal.SIGTERM)
         node_argv = _node_argv(argv, role)
         if not forked:  # a fork unsafe to go on from: the node's own process
+            os.close(ready_fd)
             os.execv(sys.executable, node_argv)
         libc.prctl(_PR_SET_NAME, os.fsencode(role)[:15], 0, 0, 0)
         set_cmdline(node_argv)
+        os.close(ready_fd)
         # a new process's dispositions (the host's: SIGINT and SIGTERM by default)
         signal.signal(signal.SIGINT, signal.default_int_handler)
         signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # as nodes.executables' __main__
@@ -244,9 +299,13 @@ def main(argv: list[str] | None = None) -> int:
     # parent-death signal); a node sets its own handlers
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _known, problems = preload()
+    threads, problems = preload()
     lttng = LttngFork()
-    if not lttng.usable:
+    if threads["lttng"] and lttng.functions is None:
+        problems.append(
+            f"{len(threads['lttng'])} thread(s) started by importing rclpy, without LTTng-UST's fork protocol"
+        )
+    elif not lttng.usable:
         problems.append("LTTng-UST is loaded without its fork functions")
     forked = not problems
     if problems:
@@ -260,16 +319,26 @@ def main(argv: list[str] | None = None) -> int:
     gc.freeze()  # the imported objects stay out of the children's collections (no copy of their pages)
     host_pid = os.getpid()
     children: dict[int, str] = {}
+    ready: dict[int, int] = {}  # pid -> the read end of its ready pipe (EOF: it is the node's process)
     for role in roles:
+        ready_r, ready_w = os.pipe()
         try:
-            pid = lttng.fork() if forked else os.fork()
+            pid = lttng.fork()
         except OSError as exc:
+            os.close(ready_r)
+            os.close(ready_w)
             print(f"tractor_sim_ros node host: cannot fork {role}: {exc}", file=sys.stderr, flush=True)
             break
         if pid == 0:
-            _become(role, argv, host_pid, report_fd, forked)
+            _become(role, argv, host_pid, ready_w, [report_fd, ready_r, *ready.values()], forked)
+        os.close(ready_w)
         children[pid] = role
-        os.write(report_fd, f"forked {role} {pid}\n".encode())
+        ready[pid] = ready_r
+    for pid, fd in ready.items():  # EOF once the child closed its end (or died)
+        while os.read(fd, 64):
+            pass
+        os.close(fd)
+        os.write(report_fd, f"forked {children[pid]} {pid}\n".encode())
     code = 0 if len(children) == len(roles) else 1
     while children:
         try:
