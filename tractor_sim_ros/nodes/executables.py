@@ -35,7 +35,8 @@ from ..cosim.errors import ComponentError, ConfigError, SimulationError, one_lin
 from .config import PARAMETERS, check_participants, declare_component_parameters, make_node, read_config
 
 #: Where a node process's start goes, in order (monotonic times in its statistics, the launcher's
-#: ``startup_phases_s``): the process started; the package imported; rclpy initialised; its nodes
+#: ``startup_phases_s``): the process started (a node forked by the separate layout's node host,
+#: nodes.node_host: its fork, after the host's imports); the package imported; rclpy initialised; its nodes
 #: made and their parameters read (the scenario loaded); a participant's component prepared
 #: before the bus (``prepared``); the t0 bus solved (conductor) or received; its actors built
 #: (the conductor's roll call may still run); the conductor's first tick (``t0``).
