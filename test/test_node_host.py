@@ -7,6 +7,7 @@ on its pipe, and (ROS) a launch's process tree: launcher -> host -> one node per
 with its own session, command line and name, all gone after the run.
 """
 
+import contextlib
 import json
 import os
 import re
@@ -224,3 +225,47 @@ def test_a_separate_launch_forks_its_nodes_from_one_host():
         alive = [pid for pid in (host, *nodes.values()) if _alive(pid)]
         time.sleep(0.05)
     assert alive == [], f"still running after the launch: {alive}"
+
+
+@pytest.mark.ros
+def test_the_host_killed_during_the_run_stops_every_node_and_is_named():
+    """SIGKILL of the node host mid-run: its nodes get their parent-death signal (SIGTERM), the
+    launcher names the host, the run fails (exit 1), and no node survives."""
+    cmd = [PY, "-m", "tractor_sim_ros.cli", "launch", os.path.join(SCENARIOS, "plough_1d.yaml")]
+    p = subprocess.Popen(
+        [*cmd, "--duration", "60", "--rtf", "4", "--timeout", "5"],
+        cwd=ROOT,
+        env=_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    nodes: list[int] = []
+    try:
+        seen = []
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not any("first tick after" in x for x in seen):
+            line = p.stderr.readline()
+            assert line or p.poll() is None, f"the launcher ended before the first tick: {''.join(seen)}"
+            seen.append(line)
+        pids_line = next(x for x in seen if " pid " in x)
+        nodes = [int(pid) for n, pid in re.findall(r"(\w+) pid (\d+)", pids_line) if n != "host"]
+        host = int(re.search(r"node host pid (\d+)", pids_line).group(1))
+        os.kill(host, signal.SIGKILL)
+        _out, err = p.communicate(timeout=60)
+        assert p.returncode == 1, err
+        assert f"the node host (pid {host}) killed by SIGKILL" in err, err
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait(timeout=10)
+    deadline = time.monotonic() + 5
+    alive = [0]
+    while alive and time.monotonic() < deadline:
+        alive = [pid for pid in nodes if _alive(pid)]
+        time.sleep(0.05)
+    for pid in alive:  # no orphan outlives the test, whatever it asserts
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(pid, signal.SIGKILL)
+    assert alive == [], f"nodes still running after their host was killed: {alive}"

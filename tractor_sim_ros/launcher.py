@@ -384,7 +384,7 @@ class NodeHost:
                 return "stopped"
             left = deadline - time.monotonic()
             if left <= 0:
-                return f"the node host (pid {self.pid}) forked no node within {timeout_s:g} s"
+                return f"the node host (pid {self.pid}) did not fork every node within {timeout_s:g} s"
             if self._fd is not None:
                 select.select([self._fd], [], [], min(0.05, left))
             else:
@@ -714,6 +714,7 @@ class Launcher:
         # a conductor stopped (SIGSTOP) this long is a silent node: the run's --timeout (5 s without one)
         stopped_for = self.request.timeout_s if self.request.timeout_s > 0 else 5.0
         stopped_since: float | None = None
+        host_reported = self.host is None
         next_snapshot = time.monotonic() + 0.3
         while True:
             if roll_call is not None and roll_call.done():
@@ -734,6 +735,14 @@ class Launcher:
                     pids,
                 )
             now = time.monotonic()
+            if not host_reported and self.host is not None and self.host.proc.poll() not in (None, 0):
+                # killed: its nodes stop on their parent-death signal, and are named as they go
+                host_reported = True
+                self.log(
+                    f"the node host (pid {self.host.pid}) {self._describe(self.host.proc.returncode)}: "
+                    "its nodes get SIGTERM (their parent-death signal)",
+                    logging.ERROR,
+                )
             if now >= next_snapshot:
                 self._snapshot_shm()
                 next_snapshot = now + 0.5
