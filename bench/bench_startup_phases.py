@@ -47,8 +47,9 @@ NODE_WRAPPER = textwrap.dedent(
         marks["rclpy"] = time.monotonic()
         return r
     rclpy.init = traced_init
-    names = sys.argv[1 : sys.argv.index("--ros-args")]
     def dump():
+        # the roles of this process: its own argv (a node forked by a node host has its role's)
+        names = sys.argv[1 : sys.argv.index("--ros-args")]
         with open(os.path.join(os.environ["PHASES_DIR"], "+".join(names) + ".json"), "w") as fh:
             json.dump(marks, fh)
     exit_now = os._exit
@@ -56,6 +57,12 @@ NODE_WRAPPER = textwrap.dedent(
         dump()
         exit_now(code)
     os._exit = traced_exit
+    if sys.argv[1:2] == ["--host"]:
+        # a checkout whose launcher forks its separate nodes from a node host (nodes.node_host):
+        # this is the host; its nodes run the functions wrapped here ("imported": the host's)
+        from tractor_sim_ros.nodes import node_host
+        exit_now(node_host.main(["host"] + sys.argv[1:]))
+    names = sys.argv[1 : sys.argv.index("--ros-args")]
     X.run_nodes(names, ["node"] + sys.argv[sys.argv.index("--ros-args") :])
     dump()
     """
