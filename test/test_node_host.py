@@ -269,3 +269,55 @@ def test_the_host_killed_during_the_run_stops_every_node_and_is_named():
         with contextlib.suppress(ProcessLookupError):
             os.killpg(pid, signal.SIGKILL)
     assert alive == [], f"nodes still running after their host was killed: {alive}"
+
+
+def _fake_host(script: str):
+    """A ``launcher.NodeHost`` around a stand-in host: ``script`` writes to ``fd`` (the pipe)."""
+    from tractor_sim_ros.launcher import NodeHost
+
+    code = f"import os, sys, time\nfd = int(os.environ[{node_host.REPORT_FD_ENV!r}])\n{script}"
+    return NodeHost([PY, "-c", code], _env())
+
+
+def test_the_launcher_reads_the_hosts_forks_exit_codes_and_failure():
+    """launcher.NodeHost and HostedProcess against a stand-in host: the pids it says it forked,
+    each exit code it reports (Popen's: -9 for SIGKILL), a fork it could not make."""
+    host = _fake_host(
+        "os.write(fd, b'forked a 4242' + chr(10).encode())\n"
+        "os.write(fd, b'exited 4242 -9' + chr(10).encode())\n"
+        "os.write(fd, b'failed cannot fork b: [Errno 11] EAGAIN' + chr(10).encode())\n"
+        "time.sleep(0.5)\n"
+    )
+    try:
+        why = host.wait_forked(["a", "b"], 30.0, lambda: False)
+        assert why == f"the node host (pid {host.pid}): cannot fork b: [Errno 11] EAGAIN"
+        a = host.process("a")
+        assert a.pid == 4242 and a.poll() == -9 and a.wait(timeout=1.0) == -9
+    finally:
+        host.close()
+    assert host.proc.returncode == 0
+
+
+def test_a_node_whose_host_died_first_is_gone_once_its_process_is():
+    """The host exits without reporting its node's exit (killed, in a run): the node counts as
+    running while its process lives and as stopped by its parent-death signal (SIGTERM) after."""
+    host = _fake_host(
+        "pid = os.fork()\n"
+        "if pid == 0:\n"
+        "    os.close(fd)\n"  # as a node does
+        "    time.sleep(60)\n"  # until the test's SIGKILL: the host is gone by then
+        "    os._exit(0)\n"
+        "os.write(fd, f'forked a {pid}'.encode() + chr(10).encode())\n"
+    )
+    try:
+        assert host.wait_forked(["a"], 30.0, lambda: False) == ""
+        a = host.process("a")
+        host.proc.wait(timeout=30)
+        assert a.poll() is None  # its host is gone, it is not
+        os.kill(a.pid, signal.SIGKILL)
+        assert a.wait(timeout=10.0) == -signal.SIGTERM
+    finally:
+        if "a" in host.pids:  # the stand-in's child: no orphan outlives the test
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(host.pids["a"], signal.SIGKILL)
+        host.close()

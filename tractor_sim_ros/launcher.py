@@ -304,7 +304,8 @@ class NodeHost:
     """The separate layout's node host (``nodes.node_host``): one process that imports what every
     node needs once and forks the nodes, started like a node process was (a session of its own,
     SIGTERM when the launcher dies), reporting on a pipe each node it forked (``forked ROLE PID``)
-    and each exit it reaped (``exited PID CODE``). :meth:`process` gives a node's stand-in for its
+    and each exit it reaped (``exited PID CODE``), or that it could not fork one (``failed WHY``).
+    :meth:`process` gives a node's stand-in for its
     ``subprocess.Popen`` (:class:`HostedProcess`)."""
 
     def __init__(self, cmd: list[str], env: dict):
@@ -331,6 +332,7 @@ class NodeHost:
         self.pids: dict[str, int] = {}  # role -> pid, as forked
         self.codes: dict[int, int] = {}  # pid -> exit code, as reaped
         self._pidfds: dict[int, int] = {}  # pid -> pidfd: whether a node lives once its host is gone
+        self.failure = ""  # the host's ``failed`` line: it could not fork every node
 
     @property
     def pid(self) -> int:
@@ -358,6 +360,8 @@ class NodeHost:
             self.pids[words[1]] = pid
             with contextlib.suppress(OSError, AttributeError):  # gone already: its exit line follows
                 self._pidfds[pid] = os.pidfd_open(pid)
+        elif words[:1] == ["failed"]:
+            self.failure = " ".join(words[1:])
         elif len(words) == 3 and words[0] == "exited":
             with contextlib.suppress(ValueError):
                 self.codes[int(words[1])] = int(words[2])
@@ -377,6 +381,8 @@ class NodeHost:
             self.pump()
             if all(r in self.pids for r in roles):
                 return ""
+            if self.failure:
+                return f"the node host (pid {self.pid}): {self.failure}"
             if self.gone():
                 how = Launcher._describe(self.proc.returncode)
                 return f"the node host (pid {self.pid}) {how} before it forked every node"

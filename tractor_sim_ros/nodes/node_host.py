@@ -16,7 +16,8 @@ its name (``comm``, PR_SET_NAME: ``ps``/``top`` show it), ``rclpy.init`` and eve
 in the child, its exit code. The host makes no ROS context, no DDS participant and no Python
 thread. It reports to the launcher on the pipe whose descriptor ``TRACTOR_SIM_NODE_HOST_FD``
 names, one line per event: ``forked ROLE PID`` per child once it is the node's process (its
-session, its parent-death signal, its command line), then ``exited PID CODE`` as it reaps
+session, its parent-death signal, its command line), ``failed WHY`` if it cannot fork one (the
+launcher then stops the others), then ``exited PID CODE`` as it reaps
 each (the code as ``subprocess.Popen.returncode`` gives it: ``-N`` for death by signal N), and it
 exits 0 once every child is gone. It dies with the launcher (the launcher's PR_SET_PDEATHSIG),
 and its children with it.
@@ -327,7 +328,8 @@ def main(argv: list[str] | None = None) -> int:
         except OSError as exc:
             os.close(ready_r)
             os.close(ready_w)
-            print(f"tractor_sim_ros node host: cannot fork {role}: {exc}", file=sys.stderr, flush=True)
+            # said to the launcher at once (it stops the nodes forked so far); then their exits
+            os.write(report_fd, f"failed cannot fork {role}: {exc}\n".encode(errors="replace"))
             break
         if pid == 0:
             _become(role, argv, host_pid, ready_w, [report_fd, ready_r, *ready.values()], forked)
