@@ -10,6 +10,9 @@ process (composed mode: one context, one wait set for all of them)::
 
     python -m tractor_sim_ros.nodes.executables conductor engine tcu ... --ros-args ...
 
+``--host`` before the roles makes the process a node host instead (``nodes.node_host``, the
+separate layout of ``tractor-sim launch``): it imports once and forks one process per role.
+
 Exit codes: 0 done, 1 the run failed (the message names who), 2 bad parameters (before t0),
 130/143 stopped by SIGINT/SIGTERM.
 """
@@ -32,7 +35,8 @@ from ..cosim.errors import ComponentError, ConfigError, SimulationError, one_lin
 from .config import PARAMETERS, check_participants, declare_component_parameters, make_node, read_config
 
 #: Where a node process's start goes, in order (monotonic times in its statistics, the launcher's
-#: ``startup_phases_s``): the process started; the package imported; rclpy initialised; its nodes
+#: ``startup_phases_s``): the process started (a node forked by the separate layout's node host,
+#: nodes.node_host: its fork, after the host's imports); the package imported; rclpy initialised; its nodes
 #: made and their parameters read (the scenario loaded); a participant's component prepared
 #: before the bus (``prepared``); the t0 bus solved (conductor) or received; its actors built
 #: (the conductor's roll call may still run); the conductor's first tick (``t0``).
@@ -528,5 +532,10 @@ def run(args: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
+    if "--host" in sys.argv[1 : sys.argv.index("--ros-args") if "--ros-args" in sys.argv else None]:
+        # the separate layout's node host (nodes.node_host): imports once, forks a node per role
+        from .node_host import main as host_main
+
+        sys.exit(host_main())
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     main()
