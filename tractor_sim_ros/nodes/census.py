@@ -132,15 +132,24 @@ def own_run_processes(pid: int | None = None) -> set[int]:
     """The processes of this run as far as this machine shows them: this one, its parent (the
     launcher, whose roll call is a participant too) and the parent's other children started
     with one of this process's ``--params-file`` files (every node of a ``tractor-sim launch``
-    gets the same one). Any other process is a stranger's, however it was started."""
+    gets the same one). A parent with that params file too is the separate layout's node host
+    (``nodes.node_host``, which forks the nodes): then its parent, the launcher, is the run's,
+    and so are the launcher's other children with the file. Any other process is a stranger's,
+    however it was started."""
     pid = os.getpid() if pid is None else pid
     parent = _parent(pid)
     own = {pid, parent}
     mine = _params_files(pid)
     if not mine or parent <= 1:
         return own
+    parents = {parent}
+    if _params_files(parent) & mine:  # a node host: the launcher is its parent
+        launcher = _parent(parent)
+        if launcher > 1:
+            own.add(launcher)
+            parents.add(launcher)
     for entry in os.listdir("/proc"):
-        if entry.isdigit() and int(entry) not in own and _parent(int(entry)) == parent:
+        if entry.isdigit() and int(entry) not in own and _parent(int(entry)) in parents:
             if _params_files(int(entry)) & mine:
                 own.add(int(entry))
     return own
@@ -229,7 +238,12 @@ def socket_inodes(pids: set[int]) -> set[int]:
 
 
 def strangers_on_domain(
-    domain: int, own: set[int], pid: int | None = None, shm_dir: str = SHM_DIR, udp_texts: list[str] | None = None
+    domain: int,
+    own: set[int],
+    pid: int | None = None,
+    shm_dir: str = SHM_DIR,
+    udp_texts: list[str] | None = None,
+    own_parents: set[int] | None = None,
 ) -> tuple[bool, list[str]]:
     """What this machine shows on ``domain`` beside the processes ``own``: (whether process
     ``pid``, this one by default, holds a port of the domain - its participant is seen, so the
@@ -238,9 +252,12 @@ def strangers_on_domain(
     (:func:`domain_port_block`) that is neither a participant's with a port file (its user unicast
     port N or metatraffic N - 1) nor one of ``own``'s (``"udp port N"``): a participant without a
     shared-memory port file (Fast DDS on UDP only, another rmw) still binds its domain's ports.
+    A process whose parent is in ``own_parents`` counts as one of ``own`` (a node host's forks).
     Raises OSError when the census cannot be read."""
     pid = os.getpid() if pid is None else pid
     found = domain_participants(domain, shm_dir)
+    if own_parents:
+        own = own | {p for pids in found.values() for p in pids if _parent(p) in own_parents}
     seen = any(pid in pids for pids in found.values())
     others = [
         f"pid {', '.join(map(str, sorted(pids - own)))} (port {port})"
@@ -255,6 +272,8 @@ def strangers_on_domain(
         if port in block and port not in known
     }
     if unknown:  # (only then the file descriptors of this run's processes)
+        if own_parents:  # a fork binds its sockets before its port file shows it
+            own = own | {int(e) for e in os.listdir("/proc") if e.isdigit() and _parent(int(e)) in own_parents}
         mine = socket_inodes(own | {pid})
         others += [f"udp port {port}" for port, inodes in sorted(unknown.items()) if not inodes <= mine]
     return seen, others
