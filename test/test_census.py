@@ -353,6 +353,12 @@ def test_a_node_host_and_its_launcher_are_the_run_of_the_nodes_it_forked(tmp_pat
     nodes: list[int] = []
     try:
         nodes += [int(x) for x in host.stdout.readline().split()]
+        # Popen returns once the child's exec has closed its error pipe, a moment before the
+        # kernel has set the new command line (/proc/PID/cmdline reads empty meanwhile, seen
+        # once in 20 tries on this machine): the tree is the run's once every node shows its own
+        deadline = time.monotonic() + 10.0
+        while not all(census._cmdline(p)[1:2] == ["-c"] for p in nodes) and time.monotonic() < deadline:
+            time.sleep(0.01)
         assert census.own_run_processes(nodes[0]) == {*nodes, host.pid, os.getpid()}
     finally:
         for pid in nodes:  # the host's children: not this process's to wait for
