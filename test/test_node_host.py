@@ -171,21 +171,31 @@ def _alive(pid: int) -> bool:
         return False
 
 
+def _launch_plough(*args: str, stdout=subprocess.PIPE) -> subprocess.Popen:
+    """``tractor-sim launch plough_1d.yaml ARGS`` (separate processes: the node host) in a session
+    of its own, its stderr piped (the node pids' line, the first tick, the failure)."""
+    cmd = [PY, "-m", "tractor_sim_ros.cli", "launch", os.path.join(SCENARIOS, "plough_1d.yaml"), *args]
+    return subprocess.Popen(
+        cmd, cwd=ROOT, env=_env(), stdout=stdout, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+
+
+def _alive_after(pids, seconds: float) -> list[int]:
+    """Those of ``pids`` still running once they all ended or ``seconds`` [s] passed."""
+    deadline = time.monotonic() + seconds
+    alive = list(pids)
+    while alive and time.monotonic() < deadline:
+        time.sleep(0.05)
+        alive = [pid for pid in alive if _alive(pid)]
+    return alive
+
+
 @pytest.mark.ros
 def test_a_separate_launch_forks_its_nodes_from_one_host():
     """launcher -> node host -> the nodes: each node a child of the host in a session of its own,
     its command line the one its own process had, its name its role; the census counts the
     launcher, the host and every node as the conductor's run; all gone when the launch returns."""
-    cmd = [PY, "-m", "tractor_sim_ros.cli", "launch", os.path.join(SCENARIOS, "plough_1d.yaml")]
-    p = subprocess.Popen(
-        [*cmd, "--duration", "3", "--rtf", "1"],
-        cwd=ROOT,
-        env=_env(),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
+    p = _launch_plough("--duration", "3", "--rtf", "1")
     nodes: dict[str, int] = {}
     host = 0
     try:
@@ -219,11 +229,7 @@ def test_a_separate_launch_forks_its_nodes_from_one_host():
         if p.poll() is None:
             os.killpg(p.pid, signal.SIGKILL)
             p.wait(timeout=10)
-    deadline = time.monotonic() + 5
-    alive = [0]
-    while alive and time.monotonic() < deadline:
-        alive = [pid for pid in (host, *nodes.values()) if _alive(pid)]
-        time.sleep(0.05)
+    alive = _alive_after([host, *nodes.values()], 5.0)
     assert alive == [], f"still running after the launch: {alive}"
 
 
@@ -231,16 +237,7 @@ def test_a_separate_launch_forks_its_nodes_from_one_host():
 def test_the_host_killed_during_the_run_stops_every_node_and_is_named():
     """SIGKILL of the node host mid-run: its nodes get their parent-death signal (SIGTERM), the
     launcher names the host, the run fails (exit 1), and no node survives."""
-    cmd = [PY, "-m", "tractor_sim_ros.cli", "launch", os.path.join(SCENARIOS, "plough_1d.yaml")]
-    p = subprocess.Popen(
-        [*cmd, "--duration", "60", "--rtf", "4", "--timeout", "5"],
-        cwd=ROOT,
-        env=_env(),
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
+    p = _launch_plough("--duration", "60", "--rtf", "4", "--timeout", "5", stdout=subprocess.DEVNULL)
     nodes: list[int] = []
     try:
         seen = []
@@ -260,11 +257,7 @@ def test_the_host_killed_during_the_run_stops_every_node_and_is_named():
         if p.poll() is None:
             os.killpg(p.pid, signal.SIGKILL)
             p.wait(timeout=10)
-    deadline = time.monotonic() + 5
-    alive = [0]
-    while alive and time.monotonic() < deadline:
-        alive = [pid for pid in nodes if _alive(pid)]
-        time.sleep(0.05)
+    alive = _alive_after(nodes, 5.0)
     for pid in alive:  # no orphan outlives the test, whatever it asserts
         with contextlib.suppress(ProcessLookupError):
             os.killpg(pid, signal.SIGKILL)
