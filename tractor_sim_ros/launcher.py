@@ -113,6 +113,14 @@ def _set_pdeathsig() -> None:  # runs in the child between fork and exec
         pass
 
 
+def start_node_process(cmd: list[str], env: dict, **popen_kwargs) -> subprocess.Popen:
+    """Start a node process (or the node host) as the launcher starts each: a session of its own
+    (the launcher signals its group), SIGTERM when the launcher dies, no stdin."""
+    return subprocess.Popen(
+        cmd, env=env, start_new_session=True, preexec_fn=_set_pdeathsig, stdin=subprocess.DEVNULL, **popen_kwargs
+    )
+
+
 def shm_files_of(pid: int) -> set[str]:
     """Fast DDS shared-memory files a process has mapped or open."""
     found: set[str] = set()
@@ -413,14 +421,7 @@ class NodeHost:
 
         read_fd, write_fd = os.pipe()
         try:
-            self.proc = subprocess.Popen(
-                cmd,
-                env={**env, REPORT_FD_ENV: str(write_fd)},
-                start_new_session=True,
-                preexec_fn=_set_pdeathsig,
-                stdin=subprocess.DEVNULL,
-                pass_fds=(write_fd,),
-            )
+            self.proc = start_node_process(cmd, {**env, REPORT_FD_ENV: str(write_fd)}, pass_fds=(write_fd,))
         except BaseException:
             os.close(read_fd)
             raise
@@ -660,7 +661,9 @@ class Launcher:
         own command line, nodes.node_host)."""
         first = commands[0][1]
         i = first.index("--ros-args")
-        return first[: i - 1] + ["--host"] + [name for name, _ in commands] + first[i:]
+        from .nodes.node_host import HOST_OPTION
+
+        return first[: i - 1] + [HOST_OPTION] + [name for name, _ in commands] + first[i:]
 
     # ------------------------------------------------------------------ process management
     def _on_signal(self, signum, _frame):
@@ -761,10 +764,7 @@ class Launcher:
         commands = self._commands(params)
         if self.request.composed:
             for name, cmd in commands:
-                proc = subprocess.Popen(
-                    cmd, env=env, start_new_session=True, preexec_fn=_set_pdeathsig, stdin=subprocess.DEVNULL
-                )
-                self.children.append(Child(name, proc))
+                self.children.append(Child(name, start_node_process(cmd, env)))
         else:  # one process imports, then forks every node (nodes.node_host)
             self.host = NodeHost(self._host_command(commands), env)
         # while the nodes start (seconds), ask whether another run holds the domain: if so, stop

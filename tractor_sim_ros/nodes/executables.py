@@ -532,10 +532,9 @@ def run(args: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    if "--host" in sys.argv[1 : sys.argv.index("--ros-args") if "--ros-args" in sys.argv else None]:
-        # the separate layout's node host (nodes.node_host): imports once, forks a node per role
-        from .node_host import main as host_main
+    from . import node_host  # (standard library only at its import)
 
-        sys.exit(host_main())
+    if node_host.is_host_command(sys.argv):  # the separate layout's: imports once, forks a node per role
+        sys.exit(node_host.main())
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     main()

@@ -219,6 +219,13 @@ def preload() -> tuple[dict[str, set[int]], list[str]]:
     return threads, problems
 
 
+def is_host_command(argv: list[str]) -> bool:
+    """Whether ``nodes.executables``' command line ``argv`` makes a node host (:data:`HOST_OPTION`
+    before ``--ros-args``)."""
+    end = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
+    return HOST_OPTION in argv[1:end]
+
+
 def _node_argv(argv: list[str], role: str) -> list[str]:
     """The node's own command line (the launcher's for its own process): the host's with the
     host option and every other role left out."""
