@@ -6,6 +6,9 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY      = $(VENV)/bin/python
 STAMP   = $(VENV)/.installed
+# pytest-xdist workers: one per usable core and one more (taskset -c 0: 2), for the ROS tests'
+# real-time waits (test/conftest.py ROS_CHAINS)
+TEST_WORKERS ?= $(shell $(PYTHON) -c 'import os; print(len(os.sched_getaffinity(0)) + 1)')
 LINT_STAMP = $(VENV)/.installed-lint
 DOCS_STAMP = $(VENV)/.installed-docs
 
@@ -55,11 +58,11 @@ docs: $(DOCS_STAMP)
 # and its DDS domain (fault tests with their orphan and stale-file checks in one), the longest
 # groups first (test/conftest.py, xdist_group_of)
 test: venv
-	$(PY) -m pytest -q -n 2 --dist loadgroup test
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup test
 
 # the quick tier: every layer touched, under two minutes
 check: venv
-	$(PY) -m pytest -q -n 2 --dist loadgroup -m check test
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup -m check test
 
 bench: venv
 	$(PY) bench/bench_inprocess.py

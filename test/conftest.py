@@ -180,6 +180,21 @@ ROS_SPLIT = {
 }
 
 
+#: the two chains of ROS groups, each one xdist group (one worker, one test after another): never
+#: more than two ROS tests at once however many workers, while a worker more than the two runs the
+#: in-process tests beside them. A quarter of the ROS tests' wall is real time (paced runs, windows,
+#: timeouts: 607 s of wall, 441 s of CPU in `make test` of 2026-12-24 16:10 UTC), which on two
+#: workers left a quarter of both cores idle for the 320 s they ran; ``make test`` runs one worker
+#: per usable core and one more (Makefile TEST_WORKERS). A test's ROS domain stays its ROS group's.
+#: The pairs are the two workers' pairs of groups as longest-first handed them out before.
+ROS_CHAINS = {"ros-1": ("ros-faults", "ros"), "ros-2": ("ros-c", "ros-b")}
+
+
+def ros_chain_of(group: str) -> str:
+    """The chain (ROS_CHAINS) of ROS group ``group``: the xdist group its tests run in."""
+    return next(chain for chain, groups in ROS_CHAINS.items() if group in groups)
+
+
 def xdist_group_of(item) -> str:
     """The xdist group of a test without one of its own (``--dist loadgroup`` sends a group to one
     worker, whole). ROS tests: ``ros-faults`` (FAULT_MODULES, BALANCE_MODULES) beside ``ros``,
@@ -195,7 +210,7 @@ def xdist_group_of(item) -> str:
     if item.get_closest_marker("ros") is None:
         # the tests on a Dask cluster share one worker's (dask_scheduler), whatever their module
         return "dask" if "dask_cluster" in item.fixturenames else module
-    return ros_group_of(module)
+    return ros_chain_of(ros_group_of(module))
 
 
 def ros_group_of(module: str) -> str:
@@ -212,8 +227,10 @@ def _group_of(item) -> str:
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_runtest_setup(item):
-    # before the test's fixtures (a shared launch, a module's run): its group's ROS domain
-    os.environ["ROS_DOMAIN_ID"] = str(domain_of(_group_of(item)))
+    # before the test's fixtures (a shared launch, a module's run): its group's ROS domain (a ROS
+    # test's: its ROS group's, not its chain's)
+    group = _group_of(item)
+    os.environ["ROS_DOMAIN_ID"] = str(domain_of(ros_group_of(item.module.__name__) if group in ROS_CHAINS else group))
 
 
 #: rough wall seconds per test, for a group GROUP_SECONDS does not list (the suite of 2026-12-24 on
@@ -230,10 +247,8 @@ SECONDS_PER_TEST = {"ros": 4.0, "own": 1.0, "module": 0.3}
 #: last, to the worker that had just finished the ``ros`` group. Only an order: a stale figure costs
 #: balance, never a test.
 GROUP_SECONDS = {
-    "ros-faults": 224.7,
-    "ros-c": 194.7,
-    "ros-b": 154.5,
-    "ros": 125.6,
+    "ros-1": 224.7 + 125.6,  # ros-faults, ros
+    "ros-2": 194.7 + 154.5,  # ros-c, ros-b
     "test_fast_path": 20.3,
     "test_fit_compare": 15.1,
     "test_cosim_vs_reference": 11.5,

@@ -21,7 +21,7 @@ import sys
 import pytest
 from conftest import ROOT
 
-pytestmark = [pytest.mark.ros, pytest.mark.xdist_group("ros-faults")]
+pytestmark = pytest.mark.ros
 
 sys.path.insert(0, os.path.join(ROOT, "bench"))
 import fault_campaign as fc  # noqa: E402
