@@ -7,8 +7,8 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 STAMP   = $(VENV)/.installed
 # pytest-xdist workers: one per usable core and one more (taskset -c 0: 2), for the ROS tests'
-# real-time waits (test/conftest.py ROS_CHAINS)
-TEST_WORKERS ?= $(shell $(PYTHON) -c 'import os; print(len(os.sched_getaffinity(0)) + 1)')
+# real-time waits, the extra one at a low priority (test/conftest.py ROS_CHAINS)
+TEST_WORKERS ?= $(shell $(PYTHON) -c 'import os; print(len(os.sched_getaffinity(0)) + 1 if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1) + 1)')
 LINT_STAMP = $(VENV)/.installed-lint
 DOCS_STAMP = $(VENV)/.installed-docs
 

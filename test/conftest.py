@@ -181,13 +181,20 @@ ROS_SPLIT = {
 
 
 #: the two chains of ROS groups, each one xdist group (one worker, one test after another): never
-#: more than two ROS tests at once however many workers, while a worker more than the two runs the
-#: in-process tests beside them. A quarter of the ROS tests' wall is real time (paced runs, windows,
-#: timeouts: 607 s of wall, 441 s of CPU in `make test` of 2026-12-24 16:10 UTC), which on two
-#: workers left a quarter of both cores idle for the 320 s they ran; ``make test`` runs one worker
-#: per usable core and one more (Makefile TEST_WORKERS). A test's ROS domain stays its ROS group's.
-#: The pairs are the two workers' pairs of groups as longest-first handed them out before.
+#: more than two ROS tests at once however many workers, and the chains are handed out first
+#: (GROUP_SECONDS), one to each of two workers. A quarter of the ROS tests' wall is real time
+#: (paced runs, windows, timeouts: 607 s of wall, 441 s of CPU in `make test` of 2026-12-24
+#: 16:10 UTC), which on two workers left a quarter of both cores idle for the 320 s the chains
+#: ran, before the 120 s of in-process tests. ``make test`` runs one worker per usable core and
+#: one more (Makefile TEST_WORKERS); a worker whose first test is an in-process one lowers its
+#: priority (:func:`lower_priority_unless_ros`), so it takes the CPU the ROS tests leave idle and
+#: the ROS tests see the load they saw with two workers. (Three workers at one priority failed
+#: two timed ROS assertions in one suite of three: a refusal 5.25 s after its start against 5 s,
+#: a paced plant stalled.) A test's ROS domain stays its ROS group's (pytest_runtest_setup). The
+#: pairs are the ones longest-first handed out to two workers before.
 ROS_CHAINS = {"ros-1": ("ros-faults", "ros"), "ros-2": ("ros-c", "ros-b")}
+#: the niceness of a worker that runs in-process tests only (the lowest)
+IN_PROCESS_NICENESS = 19
 
 
 def ros_chain_of(group: str) -> str:
@@ -225,11 +232,38 @@ def _group_of(item) -> str:
     return "_".join(sorted({str(m.args[0]) for m in item.iter_markers("xdist_group")}))
 
 
+_first_test: list[bool] = []  # this process's first test: a ROS chain's (True) or not
+
+
+def lower_priority_unless_ros(ros: bool) -> bool:
+    """At each test of an xdist worker: if the worker's first test is not a ROS chain's, lower the
+    worker's priority once (nice IN_PROCESS_NICENESS; the tests' own processes inherit it), so that
+    it runs on the CPU the two ROS chains leave idle (ROS_CHAINS). The chains are the first two
+    groups handed out, so a worker that starts with an in-process test never gets a ROS one; if one
+    came all the same it fails at once rather than run at the lowest priority. A plain pytest (no
+    workers) keeps its priority. True if this call lowered it."""
+    if not _worker:
+        return False
+    if not _first_test:
+        _first_test.append(ros)
+        if not ros:
+            os.nice(IN_PROCESS_NICENESS)
+            return True
+    elif ros and not _first_test[0]:
+        pytest.fail(
+            "a ROS test on a worker lowered for in-process tests: the ROS chains must be handed out first "
+            "(test/conftest.py GROUP_SECONDS, ROS_CHAINS)",
+            pytrace=False,
+        )
+    return False
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_runtest_setup(item):
     # before the test's fixtures (a shared launch, a module's run): its group's ROS domain (a ROS
     # test's: its ROS group's, not its chain's)
     group = _group_of(item)
+    lower_priority_unless_ros(group in ROS_CHAINS)
     os.environ["ROS_DOMAIN_ID"] = str(domain_of(ros_group_of(item.module.__name__) if group in ROS_CHAINS else group))
 
 

@@ -58,11 +58,61 @@ def test_the_study_modules_are_in_one_group():
     assert {conftest.ros_group_of(m) for m in conftest.STUDY_MODULES} == {"ros-b"}
 
 
-def test_every_ros_split_module_exists_and_every_group_has_seconds():
+def test_every_ros_split_module_exists_and_every_chain_has_seconds():
     split = set().union(*conftest.ROS_SPLIT.values())
     assert {f"{m}.py" for m in split} <= set(os.listdir(HERE))
     assert set(conftest.ROS_SPLIT) | {"ros", "ros-faults"} == set(conftest.ROS_GROUPS)
-    assert set(conftest.ROS_GROUPS) <= set(conftest.GROUP_SECONDS)
+    assert set(conftest.ROS_CHAINS) <= set(conftest.GROUP_SECONDS)
+
+
+def test_two_chains_hold_every_ros_group_once_and_are_handed_out_first():
+    """Two chains, so never more than two ROS tests at once; handed out before any other group
+    (longest first by GROUP_SECONDS: a ROS chain gets a worker that has run nothing yet), so a
+    worker lowered for in-process tests never gets a ROS test."""
+    chained = [g for groups in conftest.ROS_CHAINS.values() for g in groups]
+    assert len(conftest.ROS_CHAINS) == 2 and sorted(chained) == sorted(conftest.ROS_GROUPS)
+    assert {conftest.ros_chain_of(g) for g in conftest.ROS_GROUPS} == set(conftest.ROS_CHAINS)
+    others = [g for g in conftest.GROUP_SECONDS if g not in conftest.ROS_CHAINS]
+    slowest_other = max(conftest.group_seconds(g, 1) for g in others)
+    # and a group GROUP_SECONDS does not list: an in-process module of 500 tests (the largest has 90)
+    assert min(conftest.GROUP_SECONDS[c] for c in conftest.ROS_CHAINS) > max(
+        slowest_other, conftest.group_seconds("test_a_new_module", 500)
+    )
+
+
+@pytest.mark.parametrize(
+    "first, then, expected",
+    [
+        ("False", "False", "lowered 19 ok 19"),  # an in-process worker: lowered once, stays so
+        ("True", "False", "kept 0 ok 0"),  # a ROS chain's worker: its in-process tests after it too
+        ("True", "True", "kept 0 ok 0"),
+        ("False", "True", "lowered 19 failed 19"),  # a ROS test on a lowered worker: fails at once
+    ],
+)
+def test_a_worker_is_lowered_only_if_its_first_test_is_not_a_ros_chains(first, then, expected):
+    code = (
+        "import os, sys, conftest, _pytest.outcomes as o\n"
+        f"print('lowered' if conftest.lower_priority_unless_ros({first}) else 'kept', os.nice(0), end=' ')\n"
+        "try:\n"
+        f"    conftest.lower_priority_unless_ros({then}); print('ok', os.nice(0))\n"
+        "except o.Failed:\n"
+        "    print('failed', os.nice(0))\n"
+    )
+    env = dict(os.environ, PYTEST_XDIST_WORKER="gw2")
+    p = subprocess.run([sys.executable, "-c", code], cwd=HERE, env=env, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    # niceness relative to this test's process (a lowered worker running this test: already 19)
+    base = os.nice(0)
+    want = " ".join(str(min(19, int(w) + base)) if w.isdigit() else w for w in expected.split())
+    assert p.stdout.strip() == want, p.stdout
+
+
+def test_a_plain_pytest_keeps_its_priority():
+    code = "import os, conftest\nprint(conftest.lower_priority_unless_ros(False), os.nice(0))"
+    env = {k: v for k, v in os.environ.items() if k != "PYTEST_XDIST_WORKER"}
+    p = subprocess.run([sys.executable, "-c", code], cwd=HERE, env=env, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == ["False", str(os.nice(0))], p.stdout
 
 
 def test_a_block_with_a_chunk_held_by_a_session_of_blocks_of_four_is_passed_over(tmp_path):
