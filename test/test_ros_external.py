@@ -38,13 +38,17 @@ def test_an_external_participant_cannot_run_in_process(tmp_path):
 
 
 def test_an_external_tcu_written_with_the_helper_gives_the_built_in_numbers(procs, tmp_path):
-    assert main(["run", SCENARIO, "--duration", "5", "--quiet", "--timeseries", str(tmp_path / "r.csv")]) == 0
+    # 2 s (200 ticks): the helper's node answers every tick from the first, and the time series are
+    # compared tick by tick to the last bit (the pull starts at 10 s: a longer run adds ticks of the
+    # same kind, not another phase)
+    duration = "2"
+    assert main(["run", SCENARIO, "--duration", duration, "--quiet", "--timeseries", str(tmp_path / "r.csv")]) == 0
     scenario = _scenario(tmp_path, tcu="external")
     node = procs.start([PY, NODE, "tcu", scenario])
     # the built-in nodes composed in one process (their layout is not the subject: the user's
     # node is its own process either way; launch's separate layout is tested in test_ros_lockstep)
     rc, _out, err = procs.launch_scenario(
-        scenario, "--duration", "5", "--quiet", "--composed", "--timeseries", str(tmp_path / "l.csv"), timeout=180
+        scenario, "--duration", duration, "--quiet", "--composed", "--timeseries", str(tmp_path / "l.csv"), timeout=180
     )
     assert rc == 0, err
     _compare((tmp_path / "l.csv").read_bytes(), (tmp_path / "r.csv").read_bytes())
@@ -56,8 +60,10 @@ def test_a_new_external_participant_joins_and_is_logged(procs, tmp_path):
         tmp_path, meter={"external": True, "inputs": ["pull_n", "vehicle_speed_m_s"], "outputs": ["drawbar_power_w"]}
     )
     procs.start([PY, NODE, "meter", scenario])
+    # the cycle's pull ramps from 0 at 10 s to 32.3 kN at 20 s (config/plough_100_approx.csv, 0.38 x
+    # 85 kN): at 10.5 s it is 1.6 kN at ~1.9 m/s, ~3 kW of drawbar power, three times the 1 kW below
     rc, _out, err = procs.launch_scenario(
-        scenario, "--duration", "12", "--quiet", "--timeseries", str(tmp_path / "l.csv"), "--composed", timeout=180
+        scenario, "--duration", "10.5", "--quiet", "--timeseries", str(tmp_path / "l.csv"), "--composed", timeout=180
     )
     assert rc == 0, err
     import numpy as np
@@ -121,7 +127,11 @@ def test_the_hitch_controller_as_an_external_node_gives_the_same_numbers(procs, 
     """The user's own hitch controller node (here: the built-in's algorithm behind the helper)
     in place of the built-in: the ploughing run with draft control is the same, number for number."""
     implement = os.path.join(SCENARIOS, "plough_implement.yaml")
-    assert main(["run", implement, "--duration", "10", "--quiet", "--timeseries", str(tmp_path / "r.csv")]) == 0
+    # 6 s: the hitch lowers (rate-limited) to its deepest, 0.33 m at ~4.5 s, while the controller's
+    # command peaks at ~3 s and then raises the plough under draft control (0.31 m at 6 s): lowering
+    # and draft control both in the compared series
+    duration = "6"
+    assert main(["run", implement, "--duration", duration, "--quiet", "--timeseries", str(tmp_path / "r.csv")]) == 0
     with open(implement) as fh:
         raw = yaml.safe_load(fh)
     raw["parameters"] = os.path.join(CONFIG, "tractor_t7.yaml")
@@ -130,7 +140,14 @@ def test_the_hitch_controller_as_an_external_node_gives_the_same_numbers(procs, 
     scenario.write_text(yaml.safe_dump(raw))
     procs.start([PY, NODE, "hitch", str(scenario)])
     rc, _out, err = procs.launch_scenario(
-        str(scenario), "--duration", "10", "--quiet", "--composed", "--timeseries", str(tmp_path / "l.csv"), timeout=180
+        str(scenario),
+        "--duration",
+        duration,
+        "--quiet",
+        "--composed",
+        "--timeseries",
+        str(tmp_path / "l.csv"),
+        timeout=180,
     )
     assert rc == 0, err
     _compare((tmp_path / "l.csv").read_bytes(), (tmp_path / "r.csv").read_bytes())

@@ -139,8 +139,10 @@ def test_the_timer_driven_tcu_drives_the_plough_cycle_in_real_time(procs, tmp_pa
 def test_a_controller_sleeping_50_ms_per_command(procs, tmp_path, policy):
     scenario = _scenario(tmp_path, tcu="external")
     procs.start([PY, NODE, "sleepy", scenario])
-    # strict: the plant waits 50 ms per tick, so 0.8 s of simulated time take ~4 s
-    duration = "4" if policy == "hold" else "0.8"
+    # hold: 2 s paced (200 ticks, ~40 of its commands) show the share of held ticks and the pacing;
+    # strict: the plant waits 50 ms per tick, so 0.4 s of simulated time (40 ticks, every one waited
+    # for) take ~2 s and show its RTF ~0.2 and its lateness
+    duration = "2" if policy == "hold" else "0.4"
     rc, out, err = procs.launch_scenario(
         scenario,
         "--composed",
