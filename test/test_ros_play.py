@@ -313,10 +313,21 @@ def _bad_bags(tmp_path):
 
 
 def test_bad_input_one_line_exit_2(tmp_path):
-    for case, (args, words) in _bad_bags(tmp_path).items():
-        p = subprocess.run(
+    from concurrent.futures import ThreadPoolExecutor
+
+    cases = _bad_bags(tmp_path)
+
+    def refuse(args):
+        return subprocess.run(
             [*_entry(), *map(str, args)], cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=30
         )
+
+    # the cases are independent processes (each its own bad bag, no ROS graph: refused before any
+    # node): started together, their start-ups overlap instead of adding up; each checked below
+    with ThreadPoolExecutor(max_workers=len(cases)) as pool:
+        refused = dict(zip(cases, pool.map(refuse, [args for args, _words in cases.values()])))
+    for case, (_args, words) in cases.items():
+        p = refused[case]
         assert p.returncode == 2, (case, p.stderr)
         lines = p.stderr.strip().splitlines()
         assert len(lines) == 1 and "Traceback" not in p.stderr, (case, p.stderr)
