@@ -12,7 +12,8 @@ sources the compiled code is built from (:data:`SOURCES`): change any of them an
 compiled afresh, once.
 
 Where: ``$NUMBA_CACHE_DIR/tractor_sim_ros-<digest>`` if the user sets NUMBA_CACHE_DIR, else
-``$XDG_CACHE_HOME`` (or ``~/.cache``) ``/tractor_sim_ros/numba/<digest>``; where neither can be
+``$XDG_CACHE_HOME`` (or ``~/.cache``) ``/tractor_sim_ros/numba/<digest>``, one for every copy of
+the same sources (a colcon install and the source tree share it); where neither can be
 written, numba's own choice (next to the source). ``NUMBA_DISABLE_JIT=1`` runs the same
 functions as plain Python (slow; ``test_multibody_forces.py`` checks both give the same bits).
 """
@@ -65,15 +66,57 @@ _CACHE_DIR = cache_dir()
 VERSION = os.path.basename(_CACHE_DIR)
 
 
+def _locators() -> str:
+    """numba's cache locators for :func:`compiled` (``NUMBA_CACHE_LOCATOR_CLASSES``' form: dotted
+    class paths, first that can serve wins): :class:`_DigestDirLocator` in place of numba's own
+    for a user-provided directory, then numba's others as it orders them. Empty (numba's own
+    order) where this numba has no such setting (< 0.62) or the user set one."""
+    if not hasattr(numba.config, "CACHE_LOCATOR_CLASSES") or numba.config.CACHE_LOCATOR_CLASSES:
+        return ""
+    from numba.core import caching
+
+    rest = [c for c in caching.CacheImpl._locator_classes if c is not caching.UserProvidedCacheLocator]
+    return ",".join([f"{__name__}._DigestDirLocator"] + [f"{c.__module__}.{c.__qualname__}" for c in rest])
+
+
+try:
+    from numba.core.caching import UserProvidedCacheLocator as _UserDirLocator
+except ImportError:  # numba < 0.62 names it privately: _locators() leaves numba's order there
+    _UserDirLocator = object  # type: ignore[misc,assignment]
+
+
+class _DigestDirLocator(_UserDirLocator):  # type: ignore[misc,valid-type]
+    """numba's locator for a user-provided cache directory, without the sources' location in the
+    path: numba keys a function's cache on its source file's directory (``models_<sha1 of the
+    path>``), so every copy of the package (a colcon install beside the source tree, a second
+    clone, a virtualenv) compiled the same code again (a 3-D run: about 8 s of CPU). The
+    directory :func:`cache_dir` is already named by a digest of every source the code is built
+    from, and numba checks each file's own content hash (its source stamp) as well: one copy of
+    the machine code serves every copy of the same sources. A function of another directory
+    keeps numba's key."""
+
+    @classmethod
+    def get_suitable_cache_subpath(cls, py_file: str) -> str:
+        if os.path.dirname(os.path.abspath(py_file)) == _HERE:
+            return "models"
+        return str(super().get_suitable_cache_subpath(py_file))
+
+
 def compiled(fn):
-    """``numba.njit(cache=True)`` with the machine code kept in :func:`cache_dir` (numba takes
-    the cache directory when the function is decorated: it is set for this call only)."""
+    """``numba.njit(cache=True)`` with the machine code kept in :func:`cache_dir`, the same for
+    every copy of the package (:class:`_DigestDirLocator`); numba takes the cache directory and
+    its locators when the function is decorated: they are set for this call only."""
     previous = numba.config.CACHE_DIR
+    locators = _locators()
     numba.config.CACHE_DIR = _CACHE_DIR
+    if locators:
+        numba.config.CACHE_LOCATOR_CLASSES = locators
     try:
         return numba.njit(cache=True)(fn)
     finally:
         numba.config.CACHE_DIR = previous
+        if locators:
+            numba.config.CACHE_LOCATOR_CLASSES = ""
 
 
 def _mujoco_library() -> str:
