@@ -20,29 +20,41 @@ pytestmark = pytest.mark.ros
 
 ROLES = ["conductor", "engine", "tcu", "cvt", "body", "tyre_soil", "load"]
 
-#: Run as ``python -c``: the first destroy_node of the process blocks for SECONDS, through a
-#: ctypes.PyDLL call (which keeps the GIL) or time.sleep (which releases it), then the run's
-#: executable goes on as installed.
+#: Run as ``python -c``: the first destroy_node of the process blocks, through a ctypes.PyDLL call
+#: (which keeps the GIL) or time.sleep (which releases it), then the run's executable goes on as
+#: installed. It blocks until SECONDS after the teardown armed its guards (the call to
+#: faulthandler.dump_traceback_later, recorded here), so a hold meant to outlast TEARDOWN_DUMP_S
+#: does by the same margin however long the acknowledgements before it took; the process writes
+#: when its hold starts and how long it lasts.
 HANG = """
-import ctypes, sys, time
+import ctypes, faulthandler, sys, time
 import rclpy.node
 from tractor_sim_ros.nodes.executables import main
+armed = []
+later = faulthandler.dump_traceback_later
+def dump_traceback_later(timeout, *args, **kwargs):
+    armed.append(time.monotonic())
+    return later(timeout, *args, **kwargs)
+faulthandler.dump_traceback_later = dump_traceback_later
 original = rclpy.node.Node.destroy_node
 done = []
 def destroy_node(self):
     if not done:
         done.append(1)
+        now = time.monotonic() - armed[-1]
+        left_us = max(0, round(({seconds} - now) * 1e6))
+        print(f"holding from {{now:.3f}} s after the guards for {{left_us / 1e6:.3f}} s", file=sys.stderr, flush=True)
         if {holds_gil}:
-            ctypes.PyDLL(None).sleep({seconds})
+            ctypes.PyDLL(None).usleep(left_us)  # one C call: the GIL held throughout
         else:
-            time.sleep({seconds})
+            time.sleep(left_us / 1e6)
     return original(self)
 rclpy.node.Node.destroy_node = destroy_node
 main(["tractor_sim_node"] + sys.argv[1:])
 """
 
 
-def _run(tmp_path, holds_gil: bool, seconds: int) -> subprocess.CompletedProcess:
+def _run(tmp_path, holds_gil: bool, seconds: float) -> subprocess.CompletedProcess:
     with open(os.path.join(CONFIG, "ros", "tractor_nodes.yaml")) as fh:
         params = yaml.safe_load(fh)
     params["/**"]["ros__parameters"]["duration_s"] = 0.5
@@ -74,9 +86,12 @@ def test_a_hang_that_releases_the_gil_ends_with_the_runs_code(tmp_path):
 def test_a_hang_that_holds_the_gil_writes_every_threads_stack(tmp_path):
     """destroy_node holds the GIL for longer than TEARDOWN_DUMP_S: the stack names destroy_node,
     after the finished run's line (what the launch-file tests then accept of a SIGKILLed node);
-    once the GIL is free again the process ends with the run's code."""
-    assert TEARDOWN_DUMP_S < 9
-    p = _run(tmp_path, holds_gil=True, seconds=9)
+    once the GIL is free again the process ends with the run's code. The hold ends 1 s after the
+    stack is due (9 s from its start before: the second half wait for nothing), ample for
+    faulthandler's C thread, which needs no GIL, to write it when woken."""
+    p = _run(tmp_path, holds_gil=True, seconds=TEARDOWN_DUMP_S + 1.0)
+    held = re.search(r"holding from ([0-9.]+) s after the guards for ([0-9.]+) s", p.stderr)
+    assert held and float(held.group(1)) + float(held.group(2)) > TEARDOWN_DUMP_S, p.stderr  # past the dump
     assert p.returncode == 0, p.stderr
     assert TEARDOWN_HANG_MARK in p.stderr and "in destroy_node" in p.stderr, p.stderr
     assert launch_harness.finished_then_hung_in_the_middleware(p.stderr), p.stderr
