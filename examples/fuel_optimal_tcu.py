@@ -106,16 +106,20 @@ class FuelMap:
         return float(np.interp(w, self.speeds, column))
 
     def best_speed(self, power_w: float, lo: float, hi: float) -> float:
-        """The speed in [lo, hi] that delivers ``power_w`` with the least fuel (within the map's top torque)."""
-        best, best_fuel = hi, math.inf
-        for w in np.linspace(lo, hi, 41):
-            torque = power_w / w
-            if torque > 0.95 * float(np.interp(w, self.speeds, self.top)):
-                continue
-            fuel = self.at(w, torque)
-            if fuel < best_fuel:
-                best, best_fuel = float(w), fuel
-        return best
+        """The speed in [lo, hi] that delivers ``power_w`` with the least fuel (within the map's top
+        torque): the first least of :meth:`at` over 41 speeds, all speeds at once (the same numbers
+        as one :meth:`at` per speed, a tenth of the calls: a TCU computes it every tick)."""
+        w = np.linspace(lo, hi, 41)
+        torque = power_w / w
+        top = np.interp(w, self.speeds, self.top)
+        within = ~(torque > 0.95 * top)
+        if not within.any():
+            return hi
+        w, torque, top = w[within], torque[within], top[within]
+        f = np.minimum(np.maximum(torque / top, 0.0), 1.0)
+        columns = np.array([np.interp(f, self.fractions, row) for row in self.fuel])  # (speeds, w)
+        fuel = np.array([np.interp(w[j], self.speeds, columns[:, j]) for j in range(len(w))])
+        return float(w[int(np.argmin(fuel))])
 
 
 class Tcu:

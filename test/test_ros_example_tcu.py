@@ -25,6 +25,35 @@ def test_the_example_imports_nothing_of_the_package():
     assert "tractor_sim_ros" not in text.split('"""', 2)[2]  # the code, past the docstring
 
 
+def test_the_best_speed_is_the_first_least_fuel_of_the_41_speeds():
+    """FuelMap.best_speed (every speed at once) against its definition, one FuelMap.at per speed in
+    turn, written out here: the same speed, to the bit, over the cycle's powers and past the map's
+    top torque (no speed within: the highest)."""
+    import importlib.util
+    import math
+
+    import yaml
+
+    spec = importlib.util.spec_from_file_location("fuel_optimal_tcu", EXAMPLE)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    with open(PARAMS) as fh:
+        fuel_map = example.FuelMap(os.path.join(CONFIG, yaml.safe_load(fh)["engine"]["fuel_map_file"]))
+    rpm = example.RPM
+    for lo, hi in ((1210.0 * rpm, 1800.0 * rpm), (900.0 * rpm, 2200.0 * rpm)):
+        for power_w in np.linspace(1e3, 400e3, 400):
+            best, best_fuel = hi, math.inf
+            for w in np.linspace(lo, hi, 41):
+                torque = power_w / w
+                if torque > 0.95 * float(np.interp(w, fuel_map.speeds, fuel_map.top)):
+                    continue
+                fuel = fuel_map.at(w, torque)
+                if fuel < best_fuel:
+                    best, best_fuel = float(w), fuel
+            assert fuel_map.best_speed(power_w, lo, hi) == best, (power_w, lo, hi)
+    assert fuel_map.best_speed(1e7, 1210.0 * rpm, 1800.0 * rpm) == 1800.0 * rpm  # beyond the top torque
+
+
 def _launch(procs, tmp_path, strategy, duration):
     procs.start([PY, EXAMPLE, "--params", PARAMS, "--strategy", strategy])
     rc, _out, err = procs.launch_scenario(
