@@ -209,8 +209,8 @@ def test_cabin_imu_and_markers(msgs):
 
 
 def test_a_recorder_of_its_own_and_an_in_process_bag_hold_the_same_robot_topics(msgs, tmp_path):
-    own = _messages(_launch(tmp_path, "own", "--recorder-process"))
-    p = subprocess.run(
+    # the in-process run (no ROS: it joins no domain) beside the launch, not after it
+    inproc_run = subprocess.Popen(
         [
             PY,
             "-m",
@@ -224,11 +224,18 @@ def test_a_recorder_of_its_own_and_an_in_process_bag_hold_the_same_robot_topics(
             str(tmp_path / "inproc"),
         ],
         cwd=ROOT,
-        capture_output=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
         text=True,
-        timeout=180,
     )
-    assert p.returncode == 0, p.stderr
+    try:
+        own = _messages(_launch(tmp_path, "own", "--recorder-process"))
+        _out, err = inproc_run.communicate(timeout=180)
+    finally:
+        if inproc_run.poll() is None:
+            inproc_run.kill()
+            inproc_run.communicate()
+    assert inproc_run.returncode == 0, err
     inproc = _messages(str(tmp_path / "inproc"))
     for topic in ("/robot_description", "/tf_static", "/tf", "/tractor/cabin/imu", "/tractor/markers"):
         ref = [(t, d) for t, _m, d in msgs[topic]]
