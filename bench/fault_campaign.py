@@ -242,12 +242,17 @@ class Launch:
 
 def reference_series(tmp: str, duration_s: float) -> dict[str, np.ndarray]:
     """The in-process run's time series (``tractor-sim run``) the surviving runs must equal."""
+    from tractor_sim_ros.cli import main as tractor_sim
     from tractor_sim_ros.cosim.io import read_timeseries_csv
 
     path = os.path.join(tmp, f"reference_{duration_s:g}.csv")
     if not os.path.exists(path):
-        cmd = [sys.executable, "-m", "tractor_sim_ros.cli", "run", SCENARIO, "--duration", f"{duration_s:g}"]
-        subprocess.run([*cmd, "--quiet", "--timeseries", path], cwd=ROOT, env=_env("reference"), check=True)
+        # `tractor-sim run` called in this process (the command's own code, as test_ros_runs_apart
+        # does): a few hundredths of a second of simulation, where a process of its own spent
+        # about 2 s of a loaded machine starting Python and importing the package
+        cmd = ["run", SCENARIO, "--duration", f"{duration_s:g}", "--quiet", "--timeseries", path]
+        if tractor_sim(cmd) != 0:
+            raise RuntimeError(f"the reference run failed: tractor-sim {' '.join(cmd)}")
     return read_timeseries_csv(path)
 
 

@@ -18,6 +18,8 @@ from test_ros_lockstep import PY, SCENARIO, _wait_for_run, procs  # noqa: E402,F
 from tractor_sim_ros.wire.bag import META_PARAMETER_FILE, META_RUN, META_SCENARIO_FILE, TYPESTORE  # noqa: E402
 
 STATE_TOPICS = [f"/tractor/{s}/state" for s in ("engine", "tcu", "cvt", "body", "tyre_soil", "load")]
+#: the simulated seconds of the complete-bag runs
+DURATION_S = 5.0
 RESULT_KEYS = (
     "fuel_l_per_h",
     "driveline_efficiency",
@@ -50,9 +52,14 @@ def test_recorded_bag_is_complete_and_reports_the_live_numbers(procs, tmp_path, 
     subscribes to every topic over DDS, whatever the nodes' layout (composed here: the cheaper one)."""
     bag = tmp_path / "run"
     extra = {"composed": ["--composed"], "composed-own-process": ["--composed", "--recorder-process"]}.get(mode, [])
+    # DURATION_S of simulated time: one message per topic and tick, and the report's numbers equal
+    # to the live run's, hold for any number of ticks; five simulated seconds still span five of
+    # the recorder's chunk flushes (one per simulated second, docs/how-to/ros.md "Bags"), so the
+    # bag is written during the run, not only when it closes (20 s until 2026-12-24: ~2 s more
+    # of wall per case for the same assertions)
     rc, _out, err = procs.launch(
         "--duration",
-        "20",
+        f"{DURATION_S:g}",
         "--quiet",
         "--json",
         str(tmp_path / "live.json"),
@@ -70,8 +77,9 @@ def test_recorded_bag_is_complete_and_reports_the_live_numbers(procs, tmp_path, 
     assert live["processes"] == processes, live["cpu_s_per_process"]
     assert ("recorder" in live["cpu_s_per_process"]) == (mode == "composed-own-process"), live["cpu_s_per_process"]
     counts = _read_all(bag)
-    ticks = 2000
-    assert counts["/clock"] == ticks  # t_0 .. t_1999 published by the conductor
+    ticks = round(DURATION_S / 0.01)  # 10 ms ticks (config/scenarios/plough_1d.yaml step_s)
+    assert ticks == 500
+    assert counts["/clock"] == ticks  # t_0 .. t_499 published by the conductor
     for topic in STATE_TOPICS:
         assert counts[topic] == ticks + 1, topic  # the t0 outputs and one state per tick
     from tractor_sim_ros.cli import main
@@ -115,10 +123,15 @@ def _interrupted_run(procs, tmp_path, action):
     pids, line = _wait_for_run(p)
     procs.node_pids += pids
     data = bag / "cut.mcap"
-    deadline = time.monotonic() + 40.0  # until the run is well under way (start-up takes a while)
-    while time.monotonic() < deadline and (not data.exists() or data.stat().st_size < 300_000):
-        time.sleep(0.1)
-    assert data.exists() and data.stat().st_size >= 300_000, "the recording did not start"
+    # until the run is well under way (start-up takes a while): the recorder closes a chunk every
+    # simulated second (~36 kB of this run, test_bag_recovery), so 100 kB on disk is over 2.5 s
+    # recorded, twice what the tests ask of the bag (over 100 ticks, a report of over 1 s). 300 kB
+    # until 2026-12-24: ~5.5 s more of simulated time for the same asserts (1.4 s of wall at --rtf
+    # 4; 2-4 s on a loaded machine, where the run fell behind its pace to ~1.5 x real time)
+    deadline = time.monotonic() + 40.0
+    while time.monotonic() < deadline and (not data.exists() or data.stat().st_size < 100_000):
+        time.sleep(0.05)
+    assert data.exists() and data.stat().st_size >= 100_000, "the recording did not start"
     action(p, line)
     _out, err = p.communicate(timeout=40)
     return p.returncode, err, bag
