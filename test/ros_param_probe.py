@@ -1,10 +1,13 @@
 """`ros2 param list/get` and /rosout as a ROS 2 user sees them, during a run:
 
-    python ros_param_probe.py /tractor/engine [NAME,NAME,...]
+    python ros_param_probe.py /tractor/engine [NAME,NAME,...] [--then-unpace]
 
 Prints one JSON line: the parameter names the node lists, the values of the named parameters
 (default `scenario` and `timeout_s`) with whether each is read-only, and the /rosout messages of
-the run's nodes, once the run's status says done."""
+the run's nodes, once the run's status says done. ``--then-unpace``: once it has its answers it
+sets the conductor's ``rtf`` to 0 (`ros2 param set /tractor/conductor rtf 0`), so a paced run
+that only had to last while the probe asked ends then, not at its paced wall time (``unpaced``
+in the JSON: whether the conductor took it)."""
 
 import json
 import sys
@@ -12,8 +15,8 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
-from rcl_interfaces.msg import Log
-from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters
+from rcl_interfaces.msg import Log, Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -26,8 +29,10 @@ def call(node, client, request, deadline):
 
 
 def main() -> int:
-    target = sys.argv[1]
-    wanted = sys.argv[2].split(",") if len(sys.argv) > 2 else ["scenario", "timeout_s"]
+    args = [a for a in sys.argv[1:] if a != "--then-unpace"]
+    unpace = "--then-unpace" in sys.argv[1:]
+    target = args[0]
+    wanted = args[1].split(",") if len(args) > 1 else ["scenario", "timeout_s"]
     rclpy.init()
     node = Node("param_probe")
     logs, done = [], []
@@ -56,6 +61,13 @@ def main() -> int:
     out["values"] = [v.string_value or v.double_value or v.integer_value for v in got.values] if got else None
     described = call(node, describer, DescribeParameters.Request(names=wanted), deadline)
     out["read_only"] = [d.read_only for d in described.descriptors] if described else None
+    if unpace:  # the answers are in: the rest of the run need not keep real time
+        setter = node.create_client(SetParameters, "/tractor/conductor/set_parameters")
+        while not setter.service_is_ready() and not done and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        rtf0 = Parameter(name="rtf", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.0))
+        set_result = call(node, setter, SetParameters.Request(parameters=[rtf0]), deadline) if not done else None
+        out["unpaced"] = bool(set_result and set_result.results[0].successful)
     while not done and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.05)
     # the nodes log their stop after `done`: wait for the target's (an event, not a count of spins)

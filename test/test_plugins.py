@@ -311,7 +311,12 @@ def test_a_plugin_section_is_listed_as_read_only_ros_parameters_of_its_node():
     probe_path = os.path.join(ROOT, "test", "ros_param_probe.py")
     procs = Procs()
     try:
-        probe = procs.start([PY, probe_path, "/tractor/engine", "electric_drive.max_power_kw,scenario"])
+        # the paced run only has to last while the probe asks: once it has its answers it sets
+        # the conductor's rtf to 0 (--then-unpace) and the rest of the 6 s runs unpaced; under load
+        # the probe still has the 6 s of wall it had
+        probe = procs.start(
+            [PY, probe_path, "/tractor/engine", "electric_drive.max_power_kw,scenario", "--then-unpace"]
+        )
         assert probe.stdout.readline().strip() == "ready"
         rc, _out, err = procs.launch_scenario(
             ELECTRIC,

@@ -49,6 +49,7 @@ class ShmWatch:
         self.pids: set[int] = set()  # the living processes of the run
         self.files: set[str] = set()
         self.before = _shm()
+        self.until: set[str] | None = None  # the files at stop(), once stopped
         self._stop = threading.Event()
         self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._run, name="shm-watch", daemon=True)
@@ -86,6 +87,10 @@ class ShmWatch:
             self.poll()
 
     def stop(self) -> None:
+        """No more polls; the domain's port files that appear after this are not this run's (a
+        module's shared launch is checked by tests that run after others launched)."""
+        if self.until is None:
+            self.until = _shm()
         self._stop.set()
         self._thread.join(timeout=5)
 
@@ -96,7 +101,7 @@ class ShmWatch:
         ports = range(7400 + 250 * domain, 7400 + 250 * (domain + 1))
         with self._lock:  # a mapping of a removed file reads "<path> (deleted)" in /proc/<pid>/maps
             own = {f.removesuffix(" (deleted)") for f in self.files}
-        for path in _shm() - self.before:
+        for path in (_shm() if self.until is None else self.until) - self.before:
             m = re.match(r"^(?:sem\.)?fastrtps_port(\d+)", os.path.basename(path))
             if m and int(m.group(1)) in ports:
                 own.add(path)
@@ -257,20 +262,62 @@ def _compare(csv_bytes: bytes, ref_bytes: bytes) -> None:
     pytest.fail(f"time histories differ (worst relative difference {worst[0]:.3g} in {worst[1]})")
 
 
+def _composed_short(d, env):
+    """``launch --duration SHORT --json --timeseries --composed`` from ``env``, in a Procs of its
+    own whose shared-memory watch stops when the launch has ended (so that a later test's files
+    are not taken for this run's): yields the exit code, stdout, stderr, the launch's wall time
+    [s], the paths of its JSON results and time series, and that Procs (closed at the end)."""
+    procs = Procs()
+    try:
+        res, csv = d / "l.json", d / "l.csv"
+        began = time.monotonic()
+        rc, out, err = procs.launch(
+            "--duration", SHORT, "--json", str(res), "--timeseries", str(csv), "--composed", env=env
+        )
+        wall_s = time.monotonic() - began
+        procs.shm.stop()
+        yield {"rc": rc, "out": out, "err": err, "wall_s": wall_s, "json": res, "csv": csv, "procs": procs}
+    finally:
+        procs.close()
+
+
+@pytest.fixture(scope="module")
+def composed_run(tmp_path_factory):
+    """The composed run of SHORT as every test launches it, once in the module: the composed case
+    of test_launch_equals_run_to_the_last_bit and the first of test_repeated_runs_are_identical
+    (a launch's start-up is most of its wall time; each test launched its own before)."""
+    yield from _composed_short(tmp_path_factory.mktemp("composed"), _env())
+
+
+@pytest.fixture(scope="module")
+def composed_run_again(tmp_path_factory):
+    """The same launch again, from an environment without ROS_AUTOMATIC_DISCOVERY_RANGE: the second
+    of test_repeated_runs_are_identical (the launcher sets the variable for its children, so the
+    run is the same) and the run of test_launcher_sets_discovery_range_for_its_children."""
+    env = _env()
+    env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
+    yield from _composed_short(tmp_path_factory.mktemp("composed_again"), env)
+
+
 # ----------------------------------------------------------------------------- (1) same numbers
 @pytest.mark.check
 @pytest.mark.parametrize("mode", ["separate", "composed"])
-def test_launch_equals_run_to_the_last_bit(mode, procs, reference, tmp_path):
+def test_launch_equals_run_to_the_last_bit(mode, request, reference, tmp_path):
     ref_csv, ref_json = reference
-    extra = ["--composed"] if mode == "composed" else []
-    began = time.monotonic()
-    rc, out, err = procs.launch(
-        "--duration", SHORT, "--json", str(tmp_path / "l.json"), "--timeseries", str(tmp_path / "l.csv"), *extra
-    )
-    launch_wall = time.monotonic() - began
+    if mode == "composed":  # (the module's shared launch: composed_run)
+        run = request.getfixturevalue("composed_run")
+        procs = run["procs"]
+        rc, out, err, launch_wall = run["rc"], run["out"], run["err"], run["wall_s"]
+        csv_path, json_path = run["csv"], run["json"]
+    else:
+        procs = request.getfixturevalue("procs")
+        csv_path, json_path = tmp_path / "l.csv", tmp_path / "l.json"
+        began = time.monotonic()
+        rc, out, err = procs.launch("--duration", SHORT, "--json", str(json_path), "--timeseries", str(csv_path))
+        launch_wall = time.monotonic() - began
     assert rc == 0, err
-    _compare((tmp_path / "l.csv").read_bytes(), ref_csv)
-    res = json.loads((tmp_path / "l.json").read_text())
+    _compare(csv_path.read_bytes(), ref_csv)
+    res = json.loads(json_path.read_text())
     assert res["mode"] == ("ros-composed" if mode == "composed" else "ros-processes")
     for key in (
         "fuel_l_per_h",
@@ -298,15 +345,11 @@ def test_launch_equals_run_to_the_last_bit(mode, procs, reference, tmp_path):
 
 
 # ----------------------------------------------------------------------------- (2) repeatable
-def test_repeated_runs_are_identical(procs, tmp_path):
-    runs = []
-    for i in range(2):
-        rc, _out, err = procs.launch(
-            "--composed", "--duration", "5", "--quiet", "--timeseries", str(tmp_path / f"{i}.csv")
-        )
-        assert rc == 0, err
-        runs.append((tmp_path / f"{i}.csv").read_bytes())
-    assert runs[0] == runs[1]
+def test_repeated_runs_are_identical(composed_run, composed_run_again):
+    """The same composed run launched twice (the module's shared launches of SHORT)."""
+    for run in (composed_run, composed_run_again):
+        assert run["rc"] == 0, run["err"]
+    assert composed_run["csv"].read_bytes() == composed_run_again["csv"].read_bytes()
 
 
 def test_lost_state_message_is_recovered(procs, reference, tmp_path):
@@ -343,13 +386,13 @@ def test_child_environment_sets_loopback_discovery():
     assert net["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET" and "ROS_DOMAIN_ID" not in net
 
 
-def test_launcher_sets_discovery_range_for_its_children(procs, tmp_path):
-    """Even when the caller's environment lacks it, every child runs with LOCALHOST."""
-    env = _env()
-    env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
-    rc, _out, err = procs.launch("--composed", "--duration", "1", "--json", str(tmp_path / "l.json"), env=env)
+def test_launcher_sets_discovery_range_for_its_children(composed_run_again):
+    """Even when the caller's environment lacks it, every child runs with LOCALHOST (the module's
+    second composed launch, from an environment without ROS_AUTOMATIC_DISCOVERY_RANGE)."""
+    run = composed_run_again
+    rc, err = run["rc"], run["err"]
     assert rc == 0, err
-    seen = json.loads((tmp_path / "l.json").read_text())["child_environment"]
+    seen = json.loads(run["json"].read_text())["child_environment"]
     assert [e["ROS_AUTOMATIC_DISCOVERY_RANGE"] for e in seen.values()] == ["LOCALHOST"]
 
 

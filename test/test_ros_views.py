@@ -30,11 +30,18 @@ def _views(bag):
 
 # (views rate [Hz], ticks between views at H = 10 ms): floor(1 / (rate H)), by hand: 1 / (100 Hz
 # 0.01 s) = 1; 1 / (20 Hz 0.01 s) = 5
+#: the run's length [s]: every check below is per message (each view against the bag's states at
+#: its stamp) or on the last one, and the rear tyres pull from the first tick on (the tractor
+#: accelerates), so 2 s (200 ticks: 200 and 40 views) shows what 5 s did
+VIEWS_RUN_S = 2
+VIEWS_TICKS = round(VIEWS_RUN_S / 0.01)  # ticks of the run at H = 10 ms
+
+
 @pytest.mark.parametrize(("rate", "every"), [(100, 1), (20, 5)])
 def test_views_carry_the_runs_numbers(procs, tmp_path, rate, every):
     bag = tmp_path / "run"
     rc, _out, err = procs.launch(
-        "--duration", "5", "--views-rate", str(rate), "--bag", str(bag), "--quiet", "--composed"
+        "--duration", str(VIEWS_RUN_S), "--views-rate", str(rate), "--bag", str(bag), "--quiet", "--composed"
     )
     assert rc == 0, err
     series, _ = read_series(str(bag))
@@ -49,7 +56,7 @@ def test_views_carry_the_runs_numbers(procs, tmp_path, rate, every):
     }
     index = {int(round(t * 1e9)): i for i, t in enumerate(series["t_s"])}
     odom = views["/tractor/odom"]
-    assert len(odom) >= 500 // every - 2
+    assert len(odom) >= VIEWS_TICKS // every - 2
     assert all(int(round(s / 1e7)) % every == 0 for s, _ in odom)
     for stamp, msg in odom:
         i = index[stamp]
@@ -84,10 +91,14 @@ def test_3d_views_per_wheel_with_the_chassis_pose(procs, tmp_path):
     import os
 
     bag = tmp_path / "run3d"
+    # 11 s: the cycle's pull is zero up to t = 10 s (config/plough_100_approx.csv: 0 at 0 and 10 s,
+    # 0.38 at 20 s), so the last assertion needs views past 10 s: at 10 Hz, 10.1 .. 11.0 s carry a
+    # pull (323 N at 10.1 s, its downward part 160 N: `tractor-sim run plough_3d`); the others are
+    # per message and hold at any time
     rc, _out, err = procs.launch_scenario(
         os.path.join(SCENARIOS, "plough_3d.yaml"),
         "--duration",
-        "14",
+        "11",
         "--composed",
         "--views-rate",
         "10",
