@@ -294,10 +294,14 @@ def test_the_public_rclpy_path_gives_the_same_numbers(tmp_path):
     from test_ros_lockstep import _compare
 
     scenario = os.path.join(SCENARIOS, "plough_1d.yaml")
-    assert main(["run", scenario, "--duration", "4", "--quiet", "--timeseries", str(tmp_path / "r.csv")]) == 0
+    # 2 s (200 ticks): every tick goes through the same calls of the path under test, so the bytes
+    # of 200 ticks show what 400 did, and the public path is the slow one (4 s of the cycle,
+    # composed: 3.9 s of wall from t0 to its exit, the fast path 1.3 s, at load 5 on 2 cores)
+    duration = "2"
+    assert main(["run", scenario, "--duration", duration, "--quiet", "--timeseries", str(tmp_path / "r.csv")]) == 0
     for mode in ("public", "fast"):
         rc, _out, err = _launch(
-            [scenario, "--duration", "4", "--quiet", "--composed", "--timeseries", str(tmp_path / f"{mode}.csv")],
+            [scenario, "--duration", duration, "--quiet", "--composed", "--timeseries", str(tmp_path / f"{mode}.csv")],
             env_extra={"TRACTOR_SIM_RCL": mode},
         )
         assert rc == 0, err
