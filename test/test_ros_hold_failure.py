@@ -26,6 +26,7 @@ import time
 
 import pytest
 from conftest import CONFIG, ROOT, SCENARIOS
+from test_ros_lockstep import PRIVATE_DOMAIN_CLAIM
 
 pytestmark = pytest.mark.ros
 
@@ -46,15 +47,22 @@ SILENT = re.compile(
 )
 
 
-def _env():
+def _env(**extra):
     env = dict(os.environ)
     env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
+    env.update(extra)
     return env
 
 
-def _start(cmd):
+def _start(cmd, **extra_env):
     return subprocess.Popen(
-        cmd, cwd=ROOT, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+        cmd,
+        cwd=ROOT,
+        env=_env(**extra_env),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
 
 
@@ -73,7 +81,8 @@ def test_a_killed_hold_mode_controller_is_named_with_its_last_command_and_the_he
     res_path = tmp_path / "r.json"
     launch = _start(
         [PY, "-m", "tractor_sim_ros.cli", "launch", EXTERNAL_TCU, "--composed", "--rtf", "1"]
-        + ["--deadline-policy", "hold", "--duration", "20", "--timeout", f"{TIMEOUT_S:g}", "--json", str(res_path)]
+        + ["--deadline-policy", "hold", "--duration", "20", "--timeout", f"{TIMEOUT_S:g}", "--json", str(res_path)],
+        **PRIVATE_DOMAIN_CLAIM,
     )
     err_lines, t0_wall = [], []
 

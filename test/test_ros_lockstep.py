@@ -24,6 +24,14 @@ SCENARIO = os.path.join(SCENARIOS, "plough_1d.yaml")
 SHORT = "20"  # s of the cycle for the equality tests (>= 20 s)
 PY = sys.executable
 EXTERNAL = os.path.join(os.path.dirname(__file__), "ros_external_tcu.py")
+#: The conductor's claim (nodes.conductor.CLAIM_S, exposed as TRACTOR_SIM_CLAIM_S): before t0 it
+#: listens that long to its domain for another run, unless this machine shows nobody on the domain
+#: but the run's own processes (nodes.census). A test's own external node (a TCU it starts
+#: beside the launch) is somebody, so each such start waited the 3.5 s out in full. The test's
+#: domain is its xdist group's alone, one test after another (conftest.domain_of), and the run
+#: before has ended: no other run can answer there, so these launches claim it at once (the claim
+#: itself is test_census' subject, by hand, and every other launch's, with the default)
+PRIVATE_DOMAIN_CLAIM = {"TRACTOR_SIM_CLAIM_S": "0"}
 
 
 def _env(**extra):
@@ -480,7 +488,17 @@ def test_node_killed_during_start_up_is_named_and_everything_stops(procs):
 
 def test_external_participant_that_never_acknowledges_is_named(procs):
     ext = procs.start([PY, EXTERNAL, "silent", SCENARIO, "20"])
-    rc, _out, err = procs.launch("--duration", "20", "--without", "tcu", "--timeout", "2", "--composed", timeout=60)
+    rc, _out, err = procs.launch(
+        "--duration",
+        "20",
+        "--without",
+        "tcu",
+        "--timeout",
+        "2",
+        "--composed",
+        timeout=60,
+        env=_env(**PRIVATE_DOMAIN_CLAIM),
+    )
     assert rc == 1, err
     assert re.search(r"no acknowledgement of t = 0\.01 s within 2 s from: tcu", err), err
     ext.send_signal(signal.SIGINT)
@@ -503,6 +521,7 @@ def test_external_participant_replaces_a_builtin(procs, tmp_path):
         "--timeseries",
         str(tmp_path / "l.csv"),
         timeout=90,
+        env=_env(**PRIVATE_DOMAIN_CLAIM),
     )
     assert rc == 0, err
     _compare((tmp_path / "l.csv").read_bytes(), (tmp_path / "r.csv").read_bytes())
