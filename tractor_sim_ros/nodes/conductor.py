@@ -650,15 +650,14 @@ class Conductor(Actor):
         for i in self.free:  # hold: the plant runs on, but a controller gone silent ends the run
             silent_s = now - self.book.last_command_wall[i]
             if self.cfg.timeout_s > 0 and silent_s > self.cfg.timeout_s:
-                raise RunFailure(self.book.silent_message(i, silent_s, self.cfg.timeout_s, self.k))
+                # a plant that stopped answering as well is said too (a tick waited past its
+                # re-announcement): its stall, not the controller's silence, shortened the hold
+                stalled = (self._missing(), silent) if silent > REANNOUNCE_S else None
+                raise RunFailure(self.book.silent_message(i, silent_s, self.cfg.timeout_s, self.k, stalled))
         if self.cfg.timeout_s > 0 and silent > self.cfg.timeout_s:
-            missing = [
-                p for j, (p, s) in enumerate(zip(self.participants, self.states)) if s is None and j not in self.free
-            ]
-            missing += [o for o, a in zip(self.observers, self.observer_acked) if a < self.k + 1]
             raise RunFailure(
                 f"no acknowledgement of t = {(self.k + 1) * self.h:.6g} s within {self.cfg.timeout_s:g} s "
-                f"from: {', '.join(missing)}"
+                f"from: {', '.join(self._missing())}"
             )
         if silent > REANNOUNCE_S and now - self._last_reannounce > REANNOUNCE_S:
             # idempotent: participants ignore a tick they have already stepped
@@ -667,6 +666,13 @@ class Conductor(Actor):
             self.bus_pub.publish(self.last_relay)
             self.clock_pub.publish(codecs.encode_clock(*self.tick.stamp(self.k)))
         return self.tick_wall + self.cfg.timeout_s if self.cfg.timeout_s > 0 else None
+
+    def _missing(self) -> list[str]:
+        """The lockstep participants and observers whose answer to the current tick t_k has not
+        come (their state stamped t_k+1, an observer's acknowledgement)."""
+        free = self.free
+        missing = [p for j, (p, s) in enumerate(zip(self.participants, self.states)) if s is None and j not in free]
+        return missing + [o for o, a in zip(self.observers, self.observer_acked) if a < self.k + 1]
 
     def _due(self, k: int) -> float:
         """The wall time [s, monotonic] tick k is due at (paced runs)."""

@@ -67,20 +67,31 @@ class RunBook:
         if response_s > budget_s:
             self.late_ticks[i] += 1
 
-    def silent_message(self, i: int, silent_s: float, timeout_s: float, k: int) -> str:
+    def silent_message(
+        self, i: int, silent_s: float, timeout_s: float, k: int, stalled: tuple[list[str], float] | None = None
+    ) -> str:
         """The one line for a free-running participant gone silent for ``silent_s`` [s] of wall
         time: who, its last command's simulated time (its stamp, and the plant's time when it
         arrived), how long the plant then ran on held commands (ticks with no fresh command
-        since: ``hold_run``), and where it stopped (tick ``k``)."""
+        since: ``hold_run``), and where it stopped (tick ``k``). ``stalled``: the lockstep
+        participants that have not answered tick ``k`` and how long it has waited [s] - a plant
+        that stopped too (then it ran on the held command for less than the timeout)."""
         stamp = self.last_command_t[i]
         held_s = self.hold_run[i] * self.h
         sent = f"stamped t = {stamp:.6g} s, " if stamp is not None else ""
-        return (
+        line = (
             f"{self.participants[i]} sent no command for {silent_s:.3g} s of wall time "
             f"(timeout {timeout_s:g} s, deadline policy hold): its last command ({sent}reached the plant "
             f"at t = {self.last_command_k[i] * self.h:.6g} s); the plant ran {held_s:.6g} s ({self.hold_run[i]} "
             f"ticks) on its held command, to t = {max(k, 0) * self.h:.6g} s"
         )
+        if stalled is not None and stalled[0]:
+            missing, waited_s = stalled
+            line += (
+                f"; the plant stalled there too: no state of t = {(max(k, 0) + 1) * self.h:.6g} s for "
+                f"{waited_s:.3g} s from: {', '.join(missing)}"
+            )
+        return line
 
     def held_report(self, k: int) -> dict:
         """Per free-running participant, up to tick ``k``: commands received, ticks run on a
