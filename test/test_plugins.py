@@ -294,10 +294,14 @@ def test_the_public_rclpy_path_gives_the_same_numbers(tmp_path):
     from test_ros_lockstep import _compare
 
     scenario = os.path.join(SCENARIOS, "plough_1d.yaml")
-    assert main(["run", scenario, "--duration", "4", "--quiet", "--timeseries", str(tmp_path / "r.csv")]) == 0
+    # 2 s (200 ticks): every tick goes through the same calls of the path under test, so the bytes
+    # of 200 ticks show what 400 did, and the public path is the slow one (4 s of the cycle,
+    # composed: 3.9 s of wall from t0 to its exit, the fast path 1.3 s, at load 5 on 2 cores)
+    duration = "2"
+    assert main(["run", scenario, "--duration", duration, "--quiet", "--timeseries", str(tmp_path / "r.csv")]) == 0
     for mode in ("public", "fast"):
         rc, _out, err = _launch(
-            [scenario, "--duration", "4", "--quiet", "--composed", "--timeseries", str(tmp_path / f"{mode}.csv")],
+            [scenario, "--duration", duration, "--quiet", "--composed", "--timeseries", str(tmp_path / f"{mode}.csv")],
             env_extra={"TRACTOR_SIM_RCL": mode},
         )
         assert rc == 0, err
@@ -311,7 +315,12 @@ def test_a_plugin_section_is_listed_as_read_only_ros_parameters_of_its_node():
     probe_path = os.path.join(ROOT, "test", "ros_param_probe.py")
     procs = Procs()
     try:
-        probe = procs.start([PY, probe_path, "/tractor/engine", "electric_drive.max_power_kw,scenario"])
+        # the paced run only has to last while the probe asks: once it has its answers it sets
+        # the conductor's rtf to 0 (--then-unpace) and the rest of the 6 s runs unpaced; under load
+        # the probe still has the 6 s of wall it had
+        probe = procs.start(
+            [PY, probe_path, "/tractor/engine", "electric_drive.max_power_kw,scenario", "--then-unpace"]
+        )
         assert probe.stdout.readline().strip() == "ready"
         rc, _out, err = procs.launch_scenario(
             ELECTRIC,

@@ -1,6 +1,6 @@
 """A hold-mode controller that dies is said fully (issue 30, item 6). The timer-driven example
 TCU (examples/timer_tcu.py) drives the plough cycle paced at RTF 1 with deadline policy hold; it
-is SIGKILLed 4 s of wall time after t0. The run fails once it has been silent for the timeout,
+is SIGKILLed 2 s of wall time after t0. The run fails once it has been silent for the timeout,
 and then:
 
 * the one line names the participant, its last command's simulated time (its stamp, and when it
@@ -26,6 +26,7 @@ import time
 
 import pytest
 from conftest import CONFIG, ROOT, SCENARIOS
+from test_ros_lockstep import PRIVATE_DOMAIN_CLAIM
 
 pytestmark = pytest.mark.ros
 
@@ -34,7 +35,11 @@ EXTERNAL_TCU = os.path.join(SCENARIOS, "plough_external_tcu.yaml")
 TIMER_TCU = os.path.join(ROOT, "examples", "timer_tcu.py")
 STEP_S = 0.01  # the scenario's macro step H [s]
 TIMEOUT_S = 2.0  # --timeout: a controller silent for longer ends the run
-KILL_AFTER_S = 4.0  # wall time after t0 at which the TCU is killed
+#: wall time after t0 at which the TCU is killed [s]: it commands from its first state on (t0 +
+#: a tick), so 2 s give it some 100 commands at 50 Hz; every figure asserted is about the kill
+#: and the timeout after it (the stamp against the kill, the held stretch against TIMEOUT_S), not
+#: about how long it ran before (it was 4 s: 2 s of wall more, waited out in full on every run)
+KILL_AFTER_S = 2.0
 SILENT = re.compile(
     r"tcu sent no command for (?P<wall>[\d.]+) s of wall time \(timeout 2 s, deadline policy hold\): its last "
     r"command \(stamped t = (?P<stamp>[\d.]+) s, reached the plant at t = (?P<arrived>[\d.]+) s\); the plant "
@@ -42,15 +47,22 @@ SILENT = re.compile(
 )
 
 
-def _env():
+def _env(**extra):
     env = dict(os.environ)
     env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
+    env.update(extra)
     return env
 
 
-def _start(cmd):
+def _start(cmd, **extra_env):
     return subprocess.Popen(
-        cmd, cwd=ROOT, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+        cmd,
+        cwd=ROOT,
+        env=_env(**extra_env),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
 
 
@@ -69,7 +81,8 @@ def test_a_killed_hold_mode_controller_is_named_with_its_last_command_and_the_he
     res_path = tmp_path / "r.json"
     launch = _start(
         [PY, "-m", "tractor_sim_ros.cli", "launch", EXTERNAL_TCU, "--composed", "--rtf", "1"]
-        + ["--deadline-policy", "hold", "--duration", "20", "--timeout", f"{TIMEOUT_S:g}", "--json", str(res_path)]
+        + ["--deadline-policy", "hold", "--duration", "20", "--timeout", f"{TIMEOUT_S:g}", "--json", str(res_path)],
+        **PRIVATE_DOMAIN_CLAIM,
     )
     err_lines, t0_wall = [], []
 
