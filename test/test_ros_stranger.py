@@ -7,7 +7,7 @@ this test's fix its participants took the tick for a refusal of their own run, a
 with exit 1.
 
 The stranger here is a bare /clock publisher (rosgraph_msgs/Clock, t = 500 s, far ahead of any
-tick the run reaches), standing in for the later run's conductor."""
+tick the 6 s run reaches), standing in for the later run's conductor."""
 
 import json
 import subprocess
@@ -20,20 +20,10 @@ from tractor_sim_ros.wire.bag import read_series
 
 pytestmark = pytest.mark.ros
 
-#: the run: plough_1d paced at real time for DURATION_S. What is asserted (the run ends well, its
-#: numbers are those of ``tractor-sim run``, the bag holds every tick, the stranger is named) needs
-#: only the stranger's ticks to reach the running run: its process has imported rclpy before the
-#: run's first tick (it is started beside the launch and waits on its stdin) and joins the domain
-#: when that tick comes, a fraction of a second of the 3 s (6 s before, the stranger's Python
-#: start-up, about 1 s of a loaded machine, inside the run)
-DURATION_S = 3.0
-
 STRANGER = """
-import sys
 import time
 import rclpy
 from rosgraph_msgs.msg import Clock
-sys.stdin.readline()  # the running run's first tick: the stranger joins the domain only then
 rclpy.init()
 node = rclpy.create_node("stranger_clock")
 pub = node.create_publisher(Clock, "/clock", 10)
@@ -54,20 +44,9 @@ def test_a_running_run_goes_on_when_a_strangers_ticks_come(procs, tmp_path, reco
     ticks: it stores none of them and the run's bag holds every tick of the run."""
     ref = tmp_path / "ref.csv"
     bag = ["--bag", str(tmp_path / "bag"), "--recorder-process"] if recorder else []
-    duration = f"{DURATION_S:g}"
-    assert main(["run", SCENARIO, "--duration", duration, "--quiet", "--timeseries", str(ref)]) == 0
-    # the stranger's process imports beside the launch's start-up; it joins the domain at the first tick
-    stranger = subprocess.Popen(
-        [PY, "-c", STRANGER],
-        env=_env(),
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    procs.procs.append(stranger)
+    assert main(["run", SCENARIO, "--duration", "6", "--quiet", "--timeseries", str(ref)]) == 0
     running = procs.start(
-        [PY, "-m", "tractor_sim_ros.cli", "launch", SCENARIO, "--composed", "--rtf", "1", "--duration", duration]
+        [PY, "-m", "tractor_sim_ros.cli", "launch", SCENARIO, "--composed", "--rtf", "1", "--duration", "6"]
         + ["--json", str(tmp_path / "a.json"), "--timeseries", str(tmp_path / "a.csv")]
         + bag,
         env=_env(ROS_LOG_DIR=str(tmp_path / "log")),  # the nodes' log files (their console is off)
@@ -77,8 +56,8 @@ def test_a_running_run_goes_on_when_a_strangers_ticks_come(procs, tmp_path, reco
         head.append(line)
         if "first tick" in line:
             break
-    stranger.stdin.write("go\n")
-    stranger.stdin.flush()
+    stranger = subprocess.Popen([PY, "-c", STRANGER], env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    procs.procs.append(stranger)
     _out, rest = running.communicate(timeout=60)
     err = "".join(head) + rest
     stranger.terminate()
@@ -89,6 +68,6 @@ def test_a_running_run_goes_on_when_a_strangers_ticks_come(procs, tmp_path, reco
     assert (tmp_path / "a.csv").read_bytes() == ref.read_bytes()  # acted on none of the stranger's ticks
     if recorder:  # every tick of the run, complete (read_series raises on a missing one), none more
         series, _meta = read_series(str(tmp_path / "bag"))
-        assert {len(v) for v in series.values()} == {round(DURATION_S / 0.01) + 1}  # t = 0, H, ..., DURATION_S
+        assert {len(v) for v in series.values()} == {round(6.0 / 0.01) + 1}  # t = 0, H, ..., 6 s
     logs = "".join(f.read_text(errors="replace") for f in (tmp_path / "log").rglob("*.log"))
     assert logs.count("a stranger appeared on ROS domain") >= 1, logs[-3000:]
