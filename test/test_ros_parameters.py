@@ -140,13 +140,9 @@ def test_rtf_set_to_0_live_runs_the_rest_unpaced_and_the_run_ends_well(tmp_path)
     """rtf 0 (as fast as it can) set during a paced run: the rest runs unpaced, the run ends with
     status done and its pacing figures (a paced run set to 0 once ended in a ZeroDivisionError
     in the conductor's end-of-run figures); the change is logged with its time."""
-    # 30 s of the cycle (60 before): the end-of-run figures after a change to 0 come with any
-    # length, and the rest unpaced shows in the wall time as well against the 30 s a paced run
-    # takes (the bound the same 5/6 of it as 50 s of 60 were)
-    duration_s = 30.0
-    wall_s, out, res = _paced_run_with_a_live_rtf(tmp_path, at_s=1.0, rtf=0.0, duration_s=duration_s)
+    wall_s, out, res = _paced_run_with_a_live_rtf(tmp_path, at_s=1.0, rtf=0.0, duration_s=60)
     assert out["rtf"]["successful"] is True
-    assert res["status"] == "ok" and res["ticks"] == round(duration_s / 0.01)  # plough_1d's 10 ms tick
+    assert res["status"] == "ok" and res["ticks"] == 6000
     assert [c["rtf"] for c in res["rtf_changes"]] == [0.0] and 1.0 <= res["rtf_changes"][0]["t_s"] <= 1.2
     assert res["pacing_error_end_s"] == 0.0 and res["pacing_error_max_s"] >= 0.0
-    assert wall_s < 5 / 6 * duration_s  # 29 s of the 30 unpaced: far from the 30 s of wall a paced run takes
+    assert wall_s < 50.0  # 59 s of the 60 unpaced: far from the 60 s of wall a paced run takes
