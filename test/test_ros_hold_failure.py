@@ -1,6 +1,6 @@
 """A hold-mode controller that dies is said fully (issue 30, item 6). The timer-driven example
 TCU (examples/timer_tcu.py) drives the plough cycle paced at RTF 1 with deadline policy hold; it
-is SIGKILLed 2 s of wall time after t0. The run fails once it has been silent for the timeout,
+is SIGKILLed 4 s of wall time after t0. The run fails once it has been silent for the timeout,
 and then:
 
 * the one line names the participant, its last command's simulated time (its stamp, and when it
@@ -35,11 +35,11 @@ EXTERNAL_TCU = os.path.join(SCENARIOS, "plough_external_tcu.yaml")
 TIMER_TCU = os.path.join(ROOT, "examples", "timer_tcu.py")
 STEP_S = 0.01  # the scenario's macro step H [s]
 TIMEOUT_S = 2.0  # --timeout: a controller silent for longer ends the run
-#: wall time after t0 at which the TCU is killed [s]: it commands from its first state on (t0 +
-#: a tick), so 2 s give it some 100 commands at 50 Hz; every figure asserted is about the kill
-#: and the timeout after it (the stamp against the kill, the held stretch against TIMEOUT_S), not
-#: about how long it ran before (it was 4 s: 2 s of wall more, waited out in full on every run)
-KILL_AFTER_S = 2.0
+#: wall time after t0 at which the TCU is killed [s]. 4 s, not less: under `taskset -c 0 make
+#: test` the paced plant lags its RTF of 1 in its first seconds, and at a kill 2 s after t0 it ran
+#: 1.56-1.59 s of cycle in the 2 s timeout that followed (two suites of 2026-12-24), where the
+#: test asserts the timeout's worth (its subject is the held stretch, not the load)
+KILL_AFTER_S = 4.0
 SILENT = re.compile(
     r"tcu sent no command for (?P<wall>[\d.]+) s of wall time \(timeout 2 s, deadline policy hold\): its last "
     r"command \(stamped t = (?P<stamp>[\d.]+) s, reached the plant at t = (?P<arrived>[\d.]+) s\); the plant "
