@@ -135,6 +135,16 @@ def _compile_once() -> None:
     make_field({"profile": "iso8608", "road_class": "B", "seed": 1, "length_m": 10.0}, 1.95).height(1.0, 0.0)
 
 
+#: The conductor's claim (nodes.conductor.CLAIM_S, exposed as TRACTOR_SIM_CLAIM_S): before t0 it
+#: listens that long to its domain for another run, unless this machine shows nobody on the domain
+#: but the run's own processes (nodes.census). A test's own external node (a TCU it starts
+#: beside the launch) is somebody, so each such start waited the 3.5 s out in full. The test's
+#: domain is its xdist group's alone, one test after another (conftest.domain_of), and the run
+#: before has ended: no other run can answer there, so these launches claim it at once (the claim
+#: itself is test_census' subject, by hand, and every other launch's, with the default)
+PRIVATE_DOMAIN_CLAIM = {"TRACTOR_SIM_CLAIM_S": "0"}
+
+
 #: the modules whose tests kill nodes or check for orphans and stale shared-memory files
 FAULT_MODULES = {"test_ros_lockstep", "test_ros_bag", "test_bag_recovery", "test_fault_campaign"}
 #: ROS modules in ``ros-faults`` for the balance of the two workers alone: test_ros_isolation_paths'

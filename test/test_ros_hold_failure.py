@@ -25,8 +25,7 @@ import threading
 import time
 
 import pytest
-from conftest import CONFIG, ROOT, SCENARIOS
-from test_ros_lockstep import PRIVATE_DOMAIN_CLAIM
+from conftest import CONFIG, PRIVATE_DOMAIN_CLAIM, ROOT, SCENARIOS
 
 pytestmark = pytest.mark.ros
 

@@ -16,7 +16,7 @@ import time
 
 import pytest
 import yaml
-from conftest import CONFIG, ROOT, SCENARIOS
+from conftest import CONFIG, PRIVATE_DOMAIN_CLAIM, ROOT, SCENARIOS
 
 pytestmark = pytest.mark.ros
 
@@ -24,14 +24,6 @@ SCENARIO = os.path.join(SCENARIOS, "plough_1d.yaml")
 SHORT = "20"  # s of the cycle for the equality tests (>= 20 s)
 PY = sys.executable
 EXTERNAL = os.path.join(os.path.dirname(__file__), "ros_external_tcu.py")
-#: The conductor's claim (nodes.conductor.CLAIM_S, exposed as TRACTOR_SIM_CLAIM_S): before t0 it
-#: listens that long to its domain for another run, unless this machine shows nobody on the domain
-#: but the run's own processes (nodes.census). A test's own external node (a TCU it starts
-#: beside the launch) is somebody, so each such start waited the 3.5 s out in full. The test's
-#: domain is its xdist group's alone, one test after another (conftest.domain_of), and the run
-#: before has ended: no other run can answer there, so these launches claim it at once (the claim
-#: itself is test_census' subject, by hand, and every other launch's, with the default)
-PRIVATE_DOMAIN_CLAIM = {"TRACTOR_SIM_CLAIM_S": "0"}
 
 
 def _env(**extra):
