@@ -376,6 +376,35 @@ def finished_then_hung_in_the_middleware(stderr: str) -> bool:
     return bool(finished) and TEARDOWN_HANG_MARK in stderr[finished.end() :] and "in destroy_node" in stderr
 
 
+def assert_every_node_ended_well(codes: dict, stderr: dict) -> set:
+    """Every node of a launch exited 0, or is the one documented exception: SIGKILLed by the
+    launch after it finished its run and hung in its participant's deletion
+    (:func:`finished_then_hung_in_the_middleware`), for which a warning is issued. Returns the
+    names of those. Otherwise raises AssertionError naming each node that ended otherwise, with
+    its exit code and its whole log (a string message: pytest shortens the repr of a dict of logs
+    to 240 characters, which hid which node it was)."""
+    import warnings
+
+    hung = {
+        name
+        for name, code in codes.items()
+        if code == -signal.SIGKILL and finished_then_hung_in_the_middleware(stderr.get(name, ""))
+    }
+    for name in sorted(hung):
+        warnings.warn(
+            f"{name}: finished its run, then its DDS participant's deletion hung (Fast DDS 2.14, "
+            "the stack in its log) and launch SIGKILLed it",
+            stacklevel=2,
+        )
+    bad = sorted(name for name, code in codes.items() if code != 0 and name not in hung)
+    if bad:
+        raise AssertionError(
+            f"nodes that did not end well: {', '.join(f'{n} (exit {codes[n]})' for n in bad)}; codes {codes}\n"
+            + "\n".join(f"--- {name} (exit {codes[name]}), its whole log:\n{stderr.get(name, '')}" for name in bad)
+        )
+    return hung
+
+
 def run_with_launch(path: str, arguments: dict, env: dict, timeout_s: float = 180.0) -> int:
     """The same launch file through the real ``launch`` package (a ROS workspace)."""
     code = (

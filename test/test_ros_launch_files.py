@@ -11,7 +11,6 @@ import os
 import signal
 import subprocess
 import sys
-import warnings
 
 import launch_harness
 import pytest
@@ -37,21 +36,9 @@ def _ros2_launch(prefix, tmp_path, launch_file, arguments, extra=()):
         return {"launch": launch_harness.run_with_launch(path, arguments, env)}
     description = launch_harness.describe(path, arguments, env, str(tmp_path))
     outcome = launch_harness.run(description, env, str(tmp_path), extra=extra)
-    hung = {
-        name
-        for name, code in outcome.codes.items()
-        if code == -signal.SIGKILL and launch_harness.finished_then_hung_in_the_middleware(outcome.stderr.get(name, ""))
-    }
-    for name in sorted(hung):
-        warnings.warn(
-            f"{name}: finished its run, then its DDS participant's deletion hung (Fast DDS 2.14, "
-            "the stack in its log) and launch SIGKILLed it",
-            stacklevel=2,
-        )
-    assert all(code == 0 for name, code in outcome.codes.items() if name not in hung), (
-        f"codes {outcome.codes}\n"
-        + "\n".join(f"--- {name} (exit {outcome.codes.get(name)}):\n{text}" for name, text in outcome.stderr.items())
-    )
+    # every node exited 0, or only the documented teardown hang (warned): else each other one is
+    # named with its code and whole log
+    launch_harness.assert_every_node_ended_well(outcome.codes, outcome.stderr)
     for pid in outcome.pids:  # nothing outlives the launch
         assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z"
     return outcome.codes
@@ -215,3 +202,27 @@ def test_only_a_finished_node_hung_in_its_participants_deletion_may_be_sigkilled
     assert not launch_harness.finished_then_hung_in_the_middleware(
         stopped + stack.replace("destroy_node", "step")
     )  # hung elsewhere
+
+
+def test_a_node_that_ended_otherwise_is_named_with_its_code_and_whole_log():
+    """launch_harness.assert_every_node_ended_well, the check of every launch-file test: 0s pass,
+    the one exception passes with a warning, and anything else fails naming the node, its code and
+    its whole log (past the 240 characters pytest keeps of a dict's repr)."""
+    from tractor_sim_ros.nodes.executables import TEARDOWN_HANG_MARK
+
+    stopped = "[INFO] [1.0] [tractor.body]: stopped after 300 ticks (exit code 0)\n"
+    stack = f'{TEARDOWN_HANG_MARK}\n  File "rclpy/node.py", line 1965 in destroy_node\n'
+    ok = {"conductor": 0, "engine": 0}
+    assert launch_harness.assert_every_node_ended_well(ok, {"conductor": "", "engine": ""}) == set()
+    with pytest.warns(UserWarning, match="body: finished its run, then its DDS participant's deletion hung"):
+        hung = launch_harness.assert_every_node_ended_well({**ok, "body": -signal.SIGKILL}, {"body": stopped + stack})
+    assert hung == {"body"}
+    long_log = "x" * 1000 + " the end of the engine's log"
+    with pytest.raises(AssertionError) as failed:
+        launch_harness.assert_every_node_ended_well(
+            {"conductor": 0, "engine": 1, "body": -signal.SIGKILL}, {"engine": long_log, "body": stopped}
+        )
+    text = str(failed.value)
+    # both named (the SIGKILLed body has no teardown stack: not the exception), with each whole log
+    assert "engine (exit 1)" in text and "body (exit -9)" in text and "conductor (exit" not in text
+    assert long_log in text and stopped in text

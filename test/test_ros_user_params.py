@@ -14,6 +14,7 @@ import os
 import subprocess
 import sys
 
+import launch_harness
 import pytest
 import yaml
 from conftest import SCENARIOS, installed_env
@@ -133,7 +134,7 @@ def test_a_user_launch_file_inline_conductor_parameter_takes_effect(installed_pr
         os.path.join(HERE, "user_launch", "my_tractor.launch.py"),
         {"mine": mine, "json": str(res)},
     )
-    assert all(c == 0 for c in codes.values()), (codes, stderr)
+    launch_harness.assert_every_node_ended_well(codes, stderr)  # or only the documented teardown hang
     assert res.exists() and not (tmp_path / "from_mine.json").exists()  # inline > the user's file
     results = json.loads(res.read_text())
     assert results["mode"] == "my-launch" and results["status"] == "ok"  # inline > the shipped "ros"
@@ -158,7 +159,7 @@ def test_the_shipped_launch_file_takes_the_users_params_file_below_its_arguments
     res = tmp_path / "arg.json"
     share = os.path.join(installed_prefix, "share", PACKAGE, "launch", "tractor.launch.py")
     codes, stderr, left = _launch(installed_prefix, tmp_path, share, {"params_file": mine, "json": str(res)})
-    assert all(c == 0 for c in codes.values()), (codes, stderr)
+    launch_harness.assert_every_node_ended_well(codes, stderr)  # or only the documented teardown hang
     assert res.exists() and not (tmp_path / "from_mine.json").exists()  # json:= > the user's file
     results = json.loads(res.read_text())
     assert results["duration_s"] == 2.0 and results["mode"] == "ros-launch"  # the user's file > the launch's 0
