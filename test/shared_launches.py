@@ -21,25 +21,33 @@ PROBE = os.path.join(ROOT, "test", "ros_param_probe.py")
 ECHO_TOPICS = ("/tractor/cvt/state", "/tractor/body/state", "/clock")
 PROBED_NODE = "/tractor/engine"
 
-#: the run: 16 s of the cycle at twice real time (8 s of wall), the length test_ros_qos' echo needs
-#: (it must match during the first half and then see 90 % of the ticks); the other observers need
-#: a paced run of a few seconds of wall (the parameter probe lists and reads the engine node's
-#: parameters during it, the wiring probe reads the latched wiring, the pacing figures hold for
-#: any duration and factor), which this one is
+#: the run: 16 s of the cycle paced at RTF 2 (8 s of wall) from the moment the parameter probe
+#: has its answers, the length test_ros_qos' echo needs (it must match during the first half and
+#: then see 90 % of the ticks). Until then it is paced at START_RTF: the probe lists and reads the
+#: engine node's parameters while the run waits for it (an event, not a window of wall time: on
+#: one slow core its answers once came after the 8 s of wall a run at RTF 2 lasts,
+#: /tmp/ci11/taskset1.log), then sets the conductor's rtf to RTF (PROBE_ARGS); the conductor
+#: records the change (results' rtf_changes: the tick and wall time it re-anchors at) and
+#: test_ros_claims checks the pacing figures of the stretch at RTF. Answered before t0, the
+#: whole run is at RTF and no change is recorded. START_RTF bounds the run if the probe never
+#: answers (64 s of wall; the probe itself sets RTF after ANSWERS_S). The other observers need a
+#: paced run of a few seconds of wall (the wiring probe reads the latched wiring), which this is.
 DURATION_S = 16.0
 RTF = 2.0
+START_RTF = 0.25
 TICK_S = 0.01  # plough_1d's tick (config/scenarios/plough_1d.yaml)
 TICKS = round(DURATION_S / TICK_S)  # 1600
 LAUNCH_ARGS = (
     "--duration",
     f"{DURATION_S:g}",
     "--rtf",
-    f"{RTF:g}",
+    f"{START_RTF:g}",
     "--views-rate",
     "0",
     "--quiet",
     "--composed",
 )
+PROBE_ARGS = (PROBED_NODE, "--then-rtf", f"{RTF:g}")
 
 WIRING_PROBE = """
 import rclpy, sys
@@ -58,16 +66,17 @@ print(repr({v.key: v.value for v in got[0].values}))
 def paced_plough_run(tmp_dir) -> dict:
     """``tractor-sim launch plough_1d.yaml LAUNCH_ARGS --json`` with three observers started
     before it: the default-QoS echo (ECHO on ECHO_TOPICS), the parameter probe (PROBE on
-    PROBED_NODE) and the wiring probe. Returns plain data (pickled for the session's other
-    workers): the launch's exit code and stderr, its JSON results (None if it wrote none), and
-    each observer's first line and output. Nothing is asserted here: each test asserts its own."""
+    PROBED_NODE, which sets the run's rtf to RTF once answered) and the wiring probe. Returns
+    plain data (pickled for the session's other workers): the launch's exit code and stderr, its
+    JSON results (None if it wrote none), and each observer's first line and output. Nothing is
+    asserted here: each test asserts its own."""
     from test_ros_lockstep import PY, Procs
 
     res_path = os.path.join(str(tmp_dir), "r.json")
     procs = Procs()
     try:
         echo = procs.start([PY, ECHO, *ECHO_TOPICS])
-        probe = procs.start([PY, PROBE, PROBED_NODE])
+        probe = procs.start([PY, PROBE, *PROBE_ARGS])
         wiring = procs.start([PY, "-c", WIRING_PROBE])
         echo_ready = echo.stdout.readline().strip()
         probe_ready = probe.stdout.readline().strip()

@@ -46,21 +46,37 @@ def _launch(procs, scenario, *args, cwd=ROOT, env=None):
 # ----------------------------------------------------------------------------- --rtf
 def test_rtf_run_reports_pacing_and_is_never_faster(paced_plough_run):
     """`--rtf 2 --duration 16` (the session's paced run, shared_launches: the claim holds for any
-    factor and duration): the JSON has the pacing errors, and the run took at least duration /
-    rtf of wall time (ticks are never published before they are due)."""
+    factor and duration): paced at START_RTF until the parameter probe has its answers, then at
+    rtf 2 (`ros2 param set /tractor/conductor rtf 2`, re-anchored at the last tick published:
+    nodes/conductor.py set_rtf; set before t0, the whole run is at 2). The JSON has the pacing
+    errors, and the stretch at rtf 2 took at least its cycle time / rtf of wall time (ticks are
+    never published before they are due)."""
     rtf, duration = 2.0, 16.0
     assert (shared_launches.RTF, shared_launches.DURATION_S) == (rtf, duration)
+    assert shared_launches.START_RTF < rtf  # the stretch before the change is slower, never faster
     assert paced_plough_run["rc"] == 0, paced_plough_run["err"]
     res = paced_plough_run["results"]
     assert res["rtf_target"] == rtf and res["ticks"] == 1600  # 16 s / 10 ms
+    # the probe's change: to rtf 2 (twice if the first response was lost and it asked again), none
+    # if it came before t0. The rest is anchored at the last: tick t_a, published w_a after t0;
+    # t_k is due at w_a + (t_k - t_a) / rtf
+    changes = res["rtf_changes"]
+    assert all(c["rtf"] == rtf for c in changes), changes
+    t_a, w_a = (changes[-1]["t_s"], changes[-1]["anchor_wall_s"]) if changes else (0.0, 0.0)
+    assert all(0.0 <= c["anchor_wall_s"] <= c["wall_s"] for c in changes), changes  # anchored before asked
+    # at least half the run at rtf 2 (the probe answered within 8 s of the cycle, 32 s of wall at
+    # START_RTF after t0: it takes under 8 s on one loaded core), so the figures are of a real stretch
+    assert t_a <= duration / 2, changes
+    paced_s = (duration - t_a) / rtf  # the wall time the stretch at rtf 2 is owed
     for key in ("pacing_error_max_s", "pacing_error_mean_s", "pacing_error_end_s"):
         assert isinstance(res[key], float), key
-    assert res["wall_s"] >= duration / rtf - 1e-6  # never faster than asked
+    assert res["wall_s"] - w_a >= paced_s - 1e-6  # never faster than asked
     assert res["real_time_factor"] <= rtf * (1 + 1e-6)
-    assert res["pacing_error_end_s"] == pytest.approx(res["wall_s"] - duration / rtf, abs=1e-9)
+    assert res["pacing_error_end_s"] == pytest.approx(res["wall_s"] - w_a - paced_s, abs=1e-9)
     assert res["pacing_error_end_s"] >= -1e-6
     # a tick is published when due or late, never early: every error is >= 0, so mean <= max
     assert -1e-6 <= res["pacing_error_mean_s"] <= res["pacing_error_max_s"] + 1e-12
+    print(f"rtf changes {changes}; wall {res['wall_s']:.3f} s")
 
 
 # ----------------------------------------------------------------------------- --bag without PATH

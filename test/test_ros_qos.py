@@ -14,7 +14,8 @@ import shared_launches  # noqa: E402
 def test_a_default_qos_subscriber_receives_the_state_topics(paced_plough_run):
     run = paced_plough_run  # the echo on ECHO_TOPICS, started before the launch (shared_launches)
     assert run["echo_ready"] == "ready"
-    # paced (8 s of wall time for 1600 ticks). The echo is no participant, so nothing waits for
+    # paced (8 s of wall time for 1600 ticks at rtf 2, slower until the parameter probe has its
+    # answers: shared_launches). The echo is no participant, so nothing waits for
     # its discovery of each publisher, and it misses the ticks before it has matched them (how
     # long that takes depends on the machine's load: 0.4 s of wall on a quiet machine, 2 s with
     # a second suite on the other core). So what is checked is what this echo did from its own
@@ -24,8 +25,8 @@ def test_a_default_qos_subscriber_receives_the_state_topics(paced_plough_run):
     # ticks since its first; the last tick arrives. Duplicates (the protocol's loss recovery
     # re-sends states) are not counted twice.
     assert shared_launches.LAUNCH_ARGS == (
-        "--duration", "16", "--rtf", "2", "--views-rate", "0", "--quiet", "--composed"
-    )  # fmt: skip
+        "--duration", "16", "--rtf", "0.25", "--views-rate", "0", "--quiet", "--composed"
+    ) and shared_launches.PROBE_ARGS == ("/tractor/engine", "--then-rtf", "2")  # fmt: skip
     assert run["rc"] == 0, run["err"]
     res = json.loads(run["echo_out"].strip().splitlines()[-1])
     tick_ns = 10_000_000
@@ -74,14 +75,17 @@ def test_qos_overrides_change_what_a_state_publisher_offers():
 def test_nodes_answer_parameter_services_and_log_to_rosout(paced_plough_run):
     """`ros2 param list/get /tractor/engine` during a run, and the nodes' start and stop messages
     on /rosout (the nodes serve their services from the lockstep's wait set: no executor). The
-    probe on PROBED_NODE, started before the session's paced run (shared_launches: 16 s at rtf 2,
-    8 s of wall in which to list and read), a node per role."""
+    probe on PROBED_NODE, started before the session's paced run (shared_launches), a node per
+    role: the run is paced slowly until the probe has its answers, then the probe sets its rtf to
+    2 (no window of wall time in which to list and read: on one slow core the answers once came
+    after the 8 s of wall a run at rtf 2 lasts)."""
     run = paced_plough_run
     assert run["probe_ready"] == "ready"
     assert run["rc"] == 0, run["err"]
     res = json.loads(run["probe_out"].strip().splitlines()[-1])
     assert res["names"] and {"scenario", "timeout_s", "participants", "use_sim_time"} <= set(res["names"]), res
     assert res["values"][0].endswith("plough_1d.yaml") and res["values"][1] == 5.0
+    assert res["rtf_set"] is True, res  # the conductor took the probe's `ros2 param set ... rtf 2`
     by_node = {}
     for name, _level, msg in res["logs"]:
         by_node.setdefault(name, []).append(msg)

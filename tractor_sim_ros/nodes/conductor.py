@@ -25,7 +25,7 @@ import time
 
 from ..cosim.outputs import problem
 from . import codecs, profile
-from .config import T0_FILE
+from .config import T0_FILE, check_rtf_set
 from .launch_plan import new_run_id
 from .loop import Actor, SimClock, raw_publisher
 from .participant import (
@@ -681,11 +681,21 @@ class Conductor(Actor):
     def set_rtf(self, rtf: float) -> None:
         """Change the pace during the run (``ros2 param set /tractor/conductor rtf X``): anchored
         at the last tick published (t_j, sent at wall time w_j), t_k is due at w_j + (k - j) H / rtf
-        (0: as fast as possible). The time before the change is neither caught up nor owed."""
+        (0: as fast as possible). The time before the change is neither caught up nor owed. The
+        change is recorded with the anchor, t_j (``t_s``) and w_j (``anchor_wall_s``, from t0), so
+        that the pacing figures of the rest of the run can be checked against it, and the wall
+        time it was asked at (``wall_s``, from t0)."""
         now = time.monotonic()
         if self.running:
             self.pace_k0, self.pace_t0 = self.k, self.tick_wall
-            self.book.rtf_changes.append({"t_s": self.k * self.h, "rtf": rtf, "wall_s": now - self.t_start})
+            self.book.rtf_changes.append(
+                {
+                    "t_s": self.k * self.h,
+                    "rtf": rtf,
+                    "wall_s": now - self.t_start,
+                    "anchor_wall_s": self.tick_wall - self.t_start,
+                }
+            )
         self.rtf = rtf
         self.budget_s = self.h / rtf if rtf > 0 else 0.0
         if self.running and self.due is not None:  # a tick waiting for its wall time: at the new pace
@@ -696,16 +706,9 @@ class Conductor(Actor):
         parameter is read-only (refused by rclpy before this is called)."""
         from rcl_interfaces.msg import SetParametersResult
 
-        for p in params:
-            if p.name == "rtf":
-                value = p.value
-                if (
-                    isinstance(value, bool)
-                    or not isinstance(value, (int, float))
-                    or not value >= 0
-                    or value == float("inf")
-                ):
-                    return SetParametersResult(successful=False, reason=f"rtf: expected a number >= 0, got {value!r}")
+        refused = check_rtf_set(params)
+        if not refused.successful:
+            return refused
         for p in params:
             if p.name == "rtf":
                 self.set_rtf(float(p.value))

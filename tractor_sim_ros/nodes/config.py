@@ -568,6 +568,28 @@ def declare_component_parameters(node, scenario: Scenario, name: str) -> list[st
     return declared
 
 
+def rtf_refusal(value) -> str | None:
+    """Why ``value`` cannot be the conductor's ``rtf`` (a real-time factor: a finite number >= 0),
+    or None if it can."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0 or value == float("inf"):
+        return f"rtf: expected a number >= 0, got {value!r}"
+    return None
+
+
+def check_rtf_set(params):
+    """``ros2 param set`` on the conductor from the moment its node exists: rclpy answers the
+    parameter services whenever the node is spun, and start-up spins it (the domain probe, the
+    roll call) before the conductor's own callback is registered (nodes/conductor.py
+    ``on_set_parameters``, which applies the value; a value set before it is taken when it
+    starts, nodes/executables.py). A bad ``rtf`` is refused here, as during the run."""
+    from rcl_interfaces.msg import SetParametersResult
+
+    for p in params:
+        if p.name == "rtf" and (reason := rtf_refusal(p.value)) is not None:
+            return SetParametersResult(successful=False, reason=reason)
+    return SetParametersResult(successful=True)
+
+
 def check_participants(cfg: RunConfig) -> None:
     listed = set(cfg.participants)
     graph = cfg.scenario.graph

@@ -32,7 +32,14 @@ from dataclasses import dataclass
 from typing import NoReturn
 
 from ..cosim.errors import ComponentError, ConfigError, SimulationError, one_line
-from .config import PARAMETERS, check_participants, declare_component_parameters, make_node, read_config
+from .config import (
+    PARAMETERS,
+    check_participants,
+    check_rtf_set,
+    declare_component_parameters,
+    make_node,
+    read_config,
+)
 
 #: Where a node process's start goes, in order (monotonic times in its statistics, the launcher's
 #: ``startup_phases_s``): the process started (a node forked by the separate layout's node host,
@@ -151,6 +158,8 @@ def _configure(names: list[str], loop, source: str, nodes: list, argv: list[str]
         nodes.append(node)
         cfg = read_config(node, source, argv)
         cfgs.append(cfg)
+        if name == "conductor":  # `ros2 param set ... rtf` checked from now on (start-up spins the node)
+            node.add_on_set_parameters_callback(check_rtf_set)
         if name in cfg.scenario.subsystems:  # its component's parameters, before t0
             declare_component_parameters(node, cfg.scenario, name)
         loop.add_services(node)  # `ros2 param list/get` answer while the node runs
@@ -388,6 +397,10 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
         for actor in actors:  # `ros2 param set /tractor/conductor rtf X` during the run
             if getattr(actor, "name", "") == "conductor":
                 actor.node.add_on_set_parameters_callback(actor.on_set_parameters)
+                rtf = float(actor.node.get_parameter("rtf").value)
+                if rtf != actor.rtf:  # set during start-up (check_rtf_set took it): the pace from t0
+                    actor.set_rtf(rtf)
+                    actor.node.get_logger().info(f"rtf set to {rtf:g} before t0")
                 if heard is not None:  # its roll call began with the probe, before the steady start
                     actor.roll_call_began(heard.since_s, heard.wirings)
         for node, name, c in zip(nodes, names, cfgs):  # through the node logger: /rosout and the console

@@ -38,7 +38,8 @@ class RunBook:
         self.pacing_errors: list[float] = []
         self.response_worst = [0.0] * npart
         self.late_ticks = [0] * npart
-        self.rtf_changes: list[dict] = []  # [{t_s, rtf, wall_s}] of every change during the run
+        # every change during the run: [{t_s, rtf, wall_s, anchor_wall_s}] (nodes/conductor.py set_rtf)
+        self.rtf_changes: list[dict] = []
         self.reannounced = 0  # ticks re-published to recover a lost best-effort message
 
     def command(self, i: int, t_s: float, k: int, wall_s: float) -> None:
