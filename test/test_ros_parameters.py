@@ -146,3 +146,50 @@ def test_rtf_set_to_0_live_runs_the_rest_unpaced_and_the_run_ends_well(tmp_path)
     assert [c["rtf"] for c in res["rtf_changes"]] == [0.0] and 1.0 <= res["rtf_changes"][0]["t_s"] <= 1.2
     assert res["pacing_error_end_s"] == 0.0 and res["pacing_error_max_s"] >= 0.0
     assert wall_s < 50.0  # 59 s of the 60 unpaced: far from the 60 s of wall a paced run takes
+
+
+def test_rtf_set_during_start_up_is_checked_and_paces_the_run_from_t0():
+    """`ros2 param set /tractor/conductor rtf X` while the run starts: rclpy answers the parameter
+    services whenever the node is spun, and start-up spins the conductor's node (the domain probe
+    while the start is solved) before the conductor exists. Such a set was answered successful and
+    ignored (the run kept its --rtf; -1 was taken too); now -1 is refused with the range as during
+    the run, and 2 is the pace from t0 (no change during the run). The node made and configured as
+    a node process makes it (executables._configure), the set as the parameter service makes it
+    (Node.set_parameters), the conductor built from the start and attached as the process does."""
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from tractor_sim_ros.cosim.start import start
+    from tractor_sim_ros.nodes import executables
+    from tractor_sim_ros.nodes.conductor import Conductor
+    from tractor_sim_ros.nodes.loop import WaitLoop
+
+    scenario = os.path.join(SCENARIOS, "plough_1d.yaml")
+    argv = ["tractor_sim_node", "--ros-args", "-p", f"scenario:={scenario}", "-p", "rtf:=0.25"]
+    rclpy.init(args=argv)  # the default context, as a node process (executables.run_nodes)
+    nodes = []
+    try:
+        loop = WaitLoop(rclpy.get_default_context())
+        [cfg] = executables._configure(["conductor"], loop, "--ros-args", nodes, argv)
+        node = nodes[0]
+        assert cfg.rtf == 0.25
+        # during start-up, before the conductor exists
+        [bad] = node.set_parameters([Parameter("rtf", value=-1.0)])
+        assert (bad.successful, bad.reason) == (False, "rtf: expected a number >= 0, got -1.0")
+        [good] = node.set_parameters([Parameter("rtf", value=2.0)])
+        assert good.successful
+        _components, bus0 = start(cfg.scenario)
+        conductor = Conductor(node, loop, cfg, bus0)
+        executables.attach_parameters(conductor)
+        step_s = cfg.scenario.step_s  # 10 ms
+        assert conductor.rtf == 2.0 and conductor.budget_s == pytest.approx(step_s / 2.0, rel=1e-12)
+        assert conductor.book.rtf_changes == []  # before t0: not a change during the run
+        # and from then on the conductor's own callback: -1 still refused, 3 taken at once
+        [bad] = node.set_parameters([Parameter("rtf", value=-1.0)])
+        assert not bad.successful and conductor.rtf == 2.0
+        [live] = node.set_parameters([Parameter("rtf", value=3.0)])
+        assert live.successful and conductor.rtf == 3.0
+    finally:
+        for n in nodes:
+            n.destroy_node()
+        rclpy.shutdown()

@@ -229,6 +229,19 @@ class RollCallStart:
     wirings: tuple[dict, ...]
 
 
+def attach_parameters(conductor) -> None:
+    """``ros2 param set /tractor/conductor rtf X`` from now on changes the run's pace (the
+    conductor's ``on_set_parameters``), and a value set during start-up, before the conductor
+    existed (checked by config.check_rtf_set, taken by the parameter), is its pace from t0: rclpy
+    answers the parameter services whenever the node is spun, and start-up spins it (the domain
+    probe while the start is solved), so such a set was answered "successful" and then ignored."""
+    conductor.node.add_on_set_parameters_callback(conductor.on_set_parameters)
+    rtf = float(conductor.node.get_parameter("rtf").value)
+    if rtf != conductor.rtf:
+        conductor.set_rtf(rtf)
+        conductor.node.get_logger().info(f"rtf set to {rtf:g} before t0")
+
+
 def _actors(names, nodes, cfgs, loop, bus0, hosted) -> list:
     """The conductor (with the recorder it hosts when a bag is asked for), a recorder of its
     own, and a participant per hosted component, in ``names`` order."""
@@ -396,11 +409,7 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
         marks["actors"] = time.monotonic()
         for actor in actors:  # `ros2 param set /tractor/conductor rtf X` during the run
             if getattr(actor, "name", "") == "conductor":
-                actor.node.add_on_set_parameters_callback(actor.on_set_parameters)
-                rtf = float(actor.node.get_parameter("rtf").value)
-                if rtf != actor.rtf:  # set during start-up (check_rtf_set took it): the pace from t0
-                    actor.set_rtf(rtf)
-                    actor.node.get_logger().info(f"rtf set to {rtf:g} before t0")
+                attach_parameters(actor)
                 if heard is not None:  # its roll call began with the probe, before the steady start
                     actor.roll_call_began(heard.since_s, heard.wirings)
         for node, name, c in zip(nodes, names, cfgs):  # through the node logger: /rosout and the console
