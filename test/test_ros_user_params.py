@@ -113,6 +113,7 @@ def _launch(prefix, tmp_path, launch_file, arguments, timeout_s=240):
     )
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout.strip().splitlines()[-1])
+    print(f"{os.path.basename(launch_file)}: exit codes {out['codes']}")  # (-rA shows them for a passed test)
     return out["codes"], out["stderr"], sorted(os.listdir(tmp))
 
 
