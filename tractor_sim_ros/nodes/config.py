@@ -578,10 +578,10 @@ def rtf_refusal(value) -> str | None:
 
 def check_rtf_set(params):
     """``ros2 param set`` on the conductor from the moment its node exists: rclpy answers the
-    parameter services whenever the node is spun, and start-up spins it (the domain probe, the
-    roll call) before the conductor's own callback is registered (nodes/conductor.py
-    ``on_set_parameters``, which applies the value; a value set before it is taken when it
-    starts, nodes/executables.py). A bad ``rtf`` is refused here, as during the run."""
+    parameter services whenever the node is spun, and start-up spins it (the domain probe while
+    the start is solved) before the conductor's own callback is registered (nodes/conductor.py
+    ``on_set_parameters``, which applies the value; a value set before it is the pace from t0:
+    nodes/executables.py ``attach_parameters``). A bad ``rtf`` is refused here, as during the run."""
     from rcl_interfaces.msg import SetParametersResult
 
     for p in params:
