@@ -66,8 +66,8 @@ def test_rtf_run_reports_pacing_and_is_never_faster(paced_plough_run):
     assert all(0.0 <= c["anchor_wall_s"] <= c["wall_s"] for c in changes), changes  # anchored before asked
     # at least half the run at rtf 2, so the figures are of a real stretch: the probe answered
     # within 8 s of the cycle, 32 s of wall at START_RTF after t0 (started before the launch it
-    # answered before t0 in 6 runs on one core beside a busy loop; started only after the first
-    # tick, 3.8 s after t0)
+    # answered before t0 in 5 runs, 3 of them on one core beside a busy loop; started only after
+    # the first tick, 3.8 s after t0)
     assert t_a <= duration / 2, changes
     paced_s = (duration - t_a) / rtf  # the wall time the stretch at rtf 2 is owed
     for key in ("pacing_error_max_s", "pacing_error_mean_s", "pacing_error_end_s"):
