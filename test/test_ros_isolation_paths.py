@@ -7,8 +7,9 @@ scenario (no node of the second run acted on its /clock or ticks: a node checks 
 before it acts, nodes/participant.py).
 
 N starts of each kind (3 here; ``TRACTOR_SIM_ISOLATION_STARTS=10`` for the table in
-docs/how-to/ros.md), one after another, against one run paced at real time (long enough for
-5 s a start), unpaced once the last start has ended (UNPACE). A launch file runs as in
+docs/how-to/ros.md), one after another, against one run paced slowly (RUNNING_RTF, its simulated
+time long enough for START_ALLOWANCE_S of wall a start), unpaced once the last start has ended
+(UNPACE). A launch file runs as in
 test_ros_launch_files.py (test/launch_harness.py, every node as ``ros2 run`` starts it). A
 start is refused when the first of its processes says the line (from then on it acts on
 nothing, and it cannot start: its conductor waits for every one of its nodes), timed from its
@@ -55,13 +56,32 @@ o = h.run(d, env, sys.argv[4], timeout_s=60)
 print(json.dumps({"wall_s": time.monotonic() - t, "t_unix": t_unix, "codes": o.codes, "stderr": o.stderr}))
 """
 MARK = "another run is on ROS domain"
+#: the running run's pace while the starts happen: a tick every H / rtf = 0.1 s (plough_1d's H
+#: 0.01 s), a tenth of the CPU of real time, which on one core the starts get instead. What a
+#: start sees does not change: each path refuses on the first tick it takes (nodes/participant.py:
+#: a node waiting for its t0 bus, on /clock; the node by hand, whose digest matches the run's t0
+#: bus, on the relayed bus once it has joined; a conductor during its solve, on /clock), which
+#: comes at most 0.1 s after it has matched the run's publishers, where at rtf 1 it came within
+#: 0.01 s; WIRING_WAIT_S (0.5 s) is counted from that tick, and DIGEST_GRACE_S (1.5 s, a node whose
+#: t0 bus is of other parameters says the busy line only if a tick comes in that time) holds 15
+#: tick periods. Much slower (rtf 0.01: a tick a second) and a start could see no tick within
+#: DIGEST_GRACE_S, and its refusal would wait up to a second more.
+RUNNING_RTF = 0.1
+#: the wall time a start may take before the running run runs out of simulated time [s]: 40 s,
+#: 5x the ~8 s a launch-file start takes on one core beside a busy loop (its nodes' Python
+#: start-up; 2-3 s on two cores). The run's simulated time is RUNNING_RTF x this x the starts (the
+#: unpace script counted as one more), and the run is unpaced once they have ended (UNPACE), so
+#: a start that is faster costs no wall.
+START_ALLOWANCE_S = 40.0
 #: once every start has run, the running run needs no pacing any longer: `ros2 param set
 #: /tractor/conductor rtf 1000` (nodes/conductor.py set_rtf; a 10 us budget a tick, faster than
-#: any tick runs) ends the rest of its simulated time in a few seconds, where at real time it took
-#: the budget's unused 30-45 s of wall. Pacing changes no number: its time series is still the
+#: any tick runs) ends the rest of its simulated time in a few seconds, where paced it would take
+#: the allowance's unused wall. Pacing changes no number: its time series is still the
 #: in-process run's. (Not rtf 0: a paced run set to 0 fails at its end, ZeroDivisionError in
 #: the conductor's pacing figures, 2026-12-24.)
 UNPACED_RTF = 1000.0
+#: (The 30 s are upper bounds of event waits: each returns as soon as the service is there or
+#: has answered. No answer in them is said in one line, exit 1, the run's state beside it.)
 UNPACE = """
 import sys
 import rclpy
@@ -69,11 +89,15 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 rclpy.init()
 node = rclpy.create_node("isolation_unpace")
-client = node.create_client(SetParameters, "/tractor/conductor/set_parameters")
-assert client.wait_for_service(timeout_sec=30.0), "no /tractor/conductor/set_parameters service"
+service = "/tractor/conductor/set_parameters"
+client = node.create_client(SetParameters, service)
+if not client.wait_for_service(timeout_sec=30.0):
+    sys.exit(f"unpace: no {service} service within 30 s")
 value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(sys.argv[1]))
 future = client.call_async(SetParameters.Request(parameters=[Parameter(name="rtf", value=value)]))
 rclpy.spin_until_future_complete(node, future, timeout_sec=30.0)
+if not future.done() or future.result() is None:
+    sys.exit(f"unpace: no answer from {service} within 30 s of the request")
 result = future.result().results[0]
 print(result.successful, result.reason)
 """
@@ -153,14 +177,14 @@ def _start(kind, i, prefix, tmp_path, duration_s):
 
 def test_every_kind_of_start_on_a_busy_domain_is_refused_within_5_s(installed_prefix, tmp_path):
     domain = os.environ["ROS_DOMAIN_ID"]
-    duration_s = round(10.0 + 5.0 * STARTS * len(KINDS))
+    duration_s = round(RUNNING_RTF * START_ALLOWANCE_S * (STARTS * len(KINDS) + 1))
     ref = tmp_path / "ref.csv"
     from tractor_sim_ros.cli import main
 
     assert main(["run", SCENARIO, "--duration", str(duration_s), "--quiet", "--timeseries", str(ref)]) == 0
     a_csv, a_json = tmp_path / "a.csv", tmp_path / "a.json"
     running = subprocess.Popen(
-        [PY, "-m", "tractor_sim_ros.cli", "launch", SCENARIO, "--composed", "--rtf", "1"]
+        [PY, "-m", "tractor_sim_ros.cli", "launch", SCENARIO, "--composed", "--rtf", str(RUNNING_RTF)]
         + ["--duration", str(duration_s), "--timeseries", str(a_csv), "--json", str(a_json)],
         env=_env(),
         cwd=tmp_path,
@@ -170,10 +194,12 @@ def test_every_kind_of_start_on_a_busy_domain_is_refused_within_5_s(installed_pr
         start_new_session=True,
     )
     rows, late = [], []
+    starts_wall_s = None
     try:
         for line in running.stderr:  # until its first tick
             if "first tick" in line:
                 break
+        t_starts = time.monotonic()
         for kind in KINDS:
             for i in range(STARTS):
                 rc, text, refused_s, conductor_s, ended_s = _start(
@@ -196,16 +222,23 @@ def test_every_kind_of_start_on_a_busy_domain_is_refused_within_5_s(installed_pr
                     )
                 elif ended_s > END_LIMIT_S:
                     late.append(f"{kind} #{i}: ended after {ended_s:.2f} s\n{text}")
+        starts_wall_s = time.monotonic() - t_starts
         unpace = subprocess.run(
             [PY, "-c", UNPACE, str(UNPACED_RTF)], env=_env(), capture_output=True, text=True, timeout=120
         )
-        assert unpace.returncode == 0 and unpace.stdout.split() == ["True"], unpace.stdout + unpace.stderr
+        state = "still running" if running.poll() is None else f"ended, exit {running.returncode}"
+        assert unpace.returncode == 0 and unpace.stdout.split() == ["True"], (
+            f"{unpace.stdout}{unpace.stderr}(the running run: {state})"
+        )
         _out, err = running.communicate(timeout=duration_s + 120)
     finally:
         if running.poll() is None:
             os.killpg(running.pid, signal.SIGINT)
             running.wait(timeout=30)
         print(f"\nload average (1 min) at the end: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+        if starts_wall_s is not None:
+            paced_s = duration_s / RUNNING_RTF
+            print(f"{len(rows)} starts in {starts_wall_s:.1f} s of wall (the run paced for {paced_s:.0f} s)")
         print("| start | refused with the line | exit | refused after [s] | its conductor [s] | ended after [s] |")
         print("|---|---|---|---|---|---|")
         for kind, i, rc, refused, refused_s, conductor_s, ended_s in rows:
