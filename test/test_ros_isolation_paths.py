@@ -68,10 +68,11 @@ MARK = "another run is on ROS domain"
 #: DIGEST_GRACE_S, and its refusal would wait up to a second more.
 RUNNING_RTF = 0.1
 #: the wall time a start may take before the running run runs out of simulated time [s]: 40 s,
-#: 5x the ~8 s a launch-file start takes on one core beside a busy loop (its nodes' Python
-#: start-up; 2-3 s on two cores). The run's simulated time is RUNNING_RTF x this x the starts (the
-#: unpace script counted as one more), and the run is unpaced once they have ended (UNPACE), so
-#: a start that is faster costs no wall.
+#: 4.3x the 8.6-9.3 s a start took on average on one core shared with two busy loops and another
+#: suite's ROS tests (15 starts in 129-139 s, load 13-16), 6-8x the 5-6 s on two cores at load
+#: 15. The run's simulated time is RUNNING_RTF x this x the starts (the unpace script counted as
+#: one more: 64 s for 3 starts of each kind), and the run is unpaced once they have ended
+#: (UNPACE), so a faster start costs no wall.
 START_ALLOWANCE_S = 40.0
 #: once every start has run, the running run needs no pacing any longer: `ros2 param set
 #: /tractor/conductor rtf 1000` (nodes/conductor.py set_rtf; a 10 us budget a tick, faster than
@@ -207,7 +208,10 @@ def test_every_kind_of_start_on_a_busy_domain_is_refused_within_5_s(installed_pr
                 )
                 refused = f"{MARK} {domain}" in text
                 rows.append((kind, i, rc, refused, refused_s, conductor_s, ended_s))
-                assert running.poll() is None, "the running run ended during the starts"
+                assert running.poll() is None, (
+                    f"the running run ended during the starts (paced for {duration_s / RUNNING_RTF:.0f} s of wall: "
+                    f"{START_ALLOWANCE_S:g} s a start)"
+                )
                 assert rc != 0 and refused, f"{kind} #{i}: exit {rc}\n{text}"
                 # the times are checked once every start has run (the table holds them all)
                 if refused_s > LIMIT_S:
