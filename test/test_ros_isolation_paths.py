@@ -82,12 +82,17 @@ START_ALLOWANCE_S = 40.0
 #: the conductor's pacing figures, 2026-12-24.)
 UNPACED_RTF = 1000.0
 #: (The 30 s are upper bounds of event waits: each returns as soon as the service is there or
-#: has answered. No answer in them is said in one line, exit 1, the run's state beside it.)
+#: has answered. A request unanswered for ros_param_probe.RESEND_S is sent again: a response can be
+#: lost for good in Fast DDS's request/reply discovery race, "failed to send response",
+#: ros2/rclpy#1181, as the unpace's once was under taskset -c 0, /tmp/ci11/taskset1.log. No answer
+#: in them is said in one line, exit 1, the run's state beside it.)
 UNPACE = """
-import sys
+import sys, time
+sys.path.insert(0, sys.argv[2])
 import rclpy
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+from ros_param_probe import call
 rclpy.init()
 node = rclpy.create_node("isolation_unpace")
 service = "/tractor/conductor/set_parameters"
@@ -95,11 +100,11 @@ client = node.create_client(SetParameters, service)
 if not client.wait_for_service(timeout_sec=30.0):
     sys.exit(f"unpace: no {service} service within 30 s")
 value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(sys.argv[1]))
-future = client.call_async(SetParameters.Request(parameters=[Parameter(name="rtf", value=value)]))
-rclpy.spin_until_future_complete(node, future, timeout_sec=30.0)
-if not future.done() or future.result() is None:
-    sys.exit(f"unpace: no answer from {service} within 30 s of the request")
-result = future.result().results[0]
+request = SetParameters.Request(parameters=[Parameter(name="rtf", value=value)])
+answer = call(node, client, request, time.monotonic() + 30.0)
+if answer is None:
+    sys.exit(f"unpace: no answer from {service} within 30 s of the first request")
+result = answer.results[0]
 print(result.successful, result.reason)
 """
 
@@ -228,7 +233,7 @@ def test_every_kind_of_start_on_a_busy_domain_is_refused_within_5_s(installed_pr
                     late.append(f"{kind} #{i}: ended after {ended_s:.2f} s\n{text}")
         starts_wall_s = time.monotonic() - t_starts
         unpace = subprocess.run(
-            [PY, "-c", UNPACE, str(UNPACED_RTF)], env=_env(), capture_output=True, text=True, timeout=120
+            [PY, "-c", UNPACE, str(UNPACED_RTF), HERE], env=_env(), capture_output=True, text=True, timeout=120
         )
         state = "still running" if running.poll() is None else f"ended, exit {running.returncode}"
         assert unpace.returncode == 0 and unpace.stdout.split() == ["True"], (
