@@ -12,12 +12,12 @@ which stop the run with the same line at the same step; ``NUMBA_DISABLE_JIT=1`` 
 the kernels as Python) gives the same bits.
 """
 
+import hashlib
 import logging
 import math
 import os
 import subprocess
 import sys
-import uuid
 
 import numpy as np
 import pytest
@@ -142,11 +142,14 @@ class NanPull(DrawbarLoadComponent):
 '''
 
 
-def test_a_nan_output_on_the_compiled_path_stops_the_run_naming_the_component(tmp_path, monkeypatch):
+def test_a_nan_output_on_the_compiled_path_stops_the_run_naming_the_component(tmp_path):
     """The output guard (issue 33) on the fast path: the loop's finite sum fails at the step, the
     step goes to the Python components and the guard names the component, port and time."""
-    monkeypatch.setattr(fast, "_cache_base", lambda: str(tmp_path / "loops"))  # its loop kept here
-    module = f"nan_fast_{uuid.uuid4().hex[:8]}"  # a fresh module: its loop compiled in this run
+    # the module named by its source's digest, its loop kept where every plug-in's is
+    # (fast._cache_base): compiled once per machine and source (3.5 s of CPU), loaded from numba's
+    # cache in later sessions, as a user's plug-in is; the guard and the hand-over under test are
+    # the loop's code, the same compiled or loaded (a fresh module per run compiled it every time)
+    module = f"nan_fast_{hashlib.sha256(NAN_PLUGIN.encode()).hexdigest()[:12]}"
     source = NAN_PLUGIN.replace('"VERSION"', repr(module))
     path = _plugin_scenario(tmp_path, "load", f"{module}:NanPull", source, name="nan_fast")
     compiled, taken = _run(path, True, duration_s=2.0)
