@@ -49,7 +49,7 @@ def in_tmp(tmp_path, monkeypatch):
     """remove_stale_shm on files under tmp_path, with a /proc scan that sees no process (the
     race: the listener opened the port after the scan passed it)."""
     monkeypatch.setattr(launcher, "SHM_DIR", str(tmp_path))
-    monkeypatch.setattr(launcher, "shm_in_use", lambda: set())
+    monkeypatch.setattr(launcher, "shm_in_use", lambda exclude=(): set())
     return tmp_path
 
 
@@ -135,3 +135,100 @@ def test_the_pool_ports_are_shared_by_every_domain_on_the_machine():
         assert len([n for n in ns if 7000 <= n < 7400]) == 1, ports
     pool = [n for ns in numbers for n in ns if 7000 <= n < 7400]
     assert pool[0] != pool[1], ports  # one pool: two numbers, whatever the domains
+
+
+def _mapper(path: str):
+    """A process that maps ``path`` (as a sender maps a port whose listener is gone, or a
+    participant starting elsewhere looks at a pool port) without any lock, until its stdin closes."""
+    code = (
+        "import mmap, os, sys\n"
+        f"fd = os.open({path!r}, os.O_RDWR)\n"
+        "m = mmap.mmap(fd, 0)\n"
+        "print('mapped', flush=True)\n"
+        "sys.stdin.read()\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "mapped"
+    return proc
+
+
+@pytest.fixture
+def in_tmp_seen(tmp_path, monkeypatch):
+    """remove_stale_shm on files under tmp_path, with the real /proc scan (it sees the mappers)."""
+    monkeypatch.setattr(launcher, "SHM_DIR", str(tmp_path))
+    return tmp_path
+
+
+def test_a_stale_port_a_process_still_maps_goes_once_that_process_has_exited(in_tmp_seen, monkeypatch):
+    """No lock held (its listener is dead), but mapped: kept while mapped, removed on the next
+    look once the mapper is gone, within ``wait_s``. The mapper exits at the first pause between
+    two looks (the pause is where the clean-up waits), so no clock decides the outcome."""
+    files = _port_files(in_tmp_seen, 7006)
+    mapper = _mapper(files["port"])
+    looks = []
+
+    def pause(_s):  # between two looks: the mapper exits (its mapping goes with it)
+        looks.append(all(os.path.exists(p) for p in files.values()))
+        if mapper.poll() is None:
+            mapper.stdin.close()
+            mapper.wait()
+
+    monkeypatch.setattr(launcher.time, "sleep", pause)
+    try:
+        removed = launcher.remove_stale_shm(set(files.values()), wait_s=60.0)
+    finally:
+        if mapper.poll() is None:
+            mapper.kill()
+            mapper.wait()
+    assert looks == [True], looks  # the first look kept every file (mapped); one pause, then removed
+    assert sorted(removed) == sorted(files.values())
+    assert not any(os.path.exists(p) for p in files.values())
+
+
+def test_a_stale_port_a_living_process_maps_is_left_when_the_wait_is_over(in_tmp_seen):
+    files = _port_files(in_tmp_seen, 7007)
+    mapper = _mapper(files["port"])
+    try:
+        removed = launcher.remove_stale_shm(set(files.values()), wait_s=0.0)
+    finally:
+        mapper.stdin.close()
+        mapper.wait()
+    assert removed == [], removed
+    assert all(os.path.exists(p) for p in files.values())
+
+
+def test_a_stale_port_only_the_excluded_process_maps_is_removed(in_tmp_seen):
+    """The launcher does not count its own mappings (``exclude``): its roll call's participant is
+    destroyed, but Fast DDS unmaps what it mapped of other participants' files only later."""
+    import mmap
+
+    files = _port_files(in_tmp_seen, 7008)
+    fd = os.open(files["port"], os.O_RDWR)
+    m = mmap.mmap(fd, 0)
+    try:
+        assert launcher.remove_stale_shm(set(files.values())) == []  # this process maps it: kept
+        removed = launcher.remove_stale_shm(set(files.values()), exclude={os.getpid()})
+    finally:
+        m.close()
+        os.close(fd)
+    assert sorted(removed) == sorted(files.values())
+
+
+def test_a_port_made_anew_under_a_name_there_at_the_start_is_the_runs(in_tmp, monkeypatch):
+    """A name there before the run is not enough to keep a file: a node of the run that took over
+    a dead listener's port (Fast DDS removes the old file and makes a new one under the same name)
+    and was then killed before any snapshot leaves the new file, and the port's semaphore that
+    Fast DDS opens again (the same file). Another user's stale files, untouched, stay."""
+    taken = _port_files(in_tmp, 7009)
+    untouched = _port_files(in_tmp, 7010)
+    run = object.__new__(launcher.Launcher)  # only the clean-up's state: no run request needed
+    run.children = []
+    run.shm_at_start = launcher._shm_identities()
+    assert set(run.shm_at_start) == set(taken.values()) | set(untouched.values())
+    for key in ("port", "el"):  # made anew by the run's node: a new file is written, then takes the name
+        with open(taken[key] + ".new", "w") as fh:
+            fh.write("y")
+        os.replace(taken[key] + ".new", taken[key])
+    removed = run._cleanup_shm()
+    assert sorted(removed) == sorted(taken.values())
+    assert all(os.path.exists(p) for p in untouched.values())

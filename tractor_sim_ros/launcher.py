@@ -53,6 +53,10 @@ ROLL_CALL_S = 3.5
 #: How often the roll call looks at its domain on this machine (nodes.census) while it listens [s]
 CENSUS_EVERY_S = 0.05
 SHM_DIR = "/dev/shm"
+#: How long the clean-up waits for a stale Fast DDS file (its lock free) that a process still
+#: maps to be unmapped: a participant starting on the machine looks at the pool's ports one by one
+#: (Fast DDS's health check of a port: up to 1 s each) [s]
+SHM_RETRY_S = 2.0
 _SHM_NAME = re.compile(r"^(sem\.)?fastrtps_")
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -159,11 +163,26 @@ def _shm_files() -> set[str]:
     return {os.path.join(SHM_DIR, n) for n in names if _SHM_NAME.match(n)}
 
 
-def shm_in_use() -> set[str]:
-    """Every Fast DDS shm file some living process maps or holds open."""
+def _shm_identities() -> dict[str, tuple[int, int]]:
+    """Every Fast DDS shared-memory file in /dev/shm now, with its identity (device, inode): a
+    file removed and made again under the same name (Fast DDS makes a dead listener's port anew
+    for the next participant that takes its number) is another file."""
+    out = {}
+    for path in _shm_files():
+        with contextlib.suppress(OSError):
+            st = os.stat(path)
+            out[path] = (st.st_dev, st.st_ino)
+    return out
+
+
+def shm_in_use(exclude=()) -> set[str]:
+    """Every Fast DDS shm file some living process maps or holds open; the processes in
+    ``exclude`` (pids) are not looked at."""
     used: set[str] = set()
     for d in glob.glob("/proc/[0-9]*"):
-        used |= shm_files_of(int(os.path.basename(d)))
+        pid = int(os.path.basename(d))
+        if pid not in exclude:
+            used |= shm_files_of(pid)
     return used
 
 
@@ -195,39 +214,59 @@ def _take_locks(base: str) -> list[int] | None:
     return fds
 
 
-def remove_stale_shm(candidates: set[str]) -> list[str]:
-    """Remove the candidates (and their lock files) that no living process uses: none that a
-    process maps or holds open (:func:`shm_in_use`, a scan of /proc that a process starting
-    meanwhile escapes) and none whose Fast DDS lock a living process holds (:func:`_take_locks`,
-    taken until the files are gone). The port numbers 7000 and up are one pool for every ROS
-    domain on the machine (a new participant of any run takes the lowest free one, the number a
-    killed node just left), so a port removed under a live listener cuts that listener off from
-    every process that opens the port later (docs/explanation/lockstep.md)."""
-    if not candidates:
-        return []
-    used = shm_in_use()
-    removed = []
-    for path in sorted(candidates):
-        base = path[:-3] if path.endswith(("_el", "_sl")) else path
-        m = re.match(r"^sem\.fastrtps_(port\d+)_mutex$", os.path.basename(path))
-        if m:
-            base = os.path.join(SHM_DIR, f"fastrtps_{m.group(1)}")
-        group = {base, base + "_el", base + "_sl", path}
-        if group & used:
-            continue
-        locks = _take_locks(base)
-        if locks is None:
-            continue
-        try:  # the lock files last: while they stand (locked), no new process takes the port
-            for p in (path, base + "_sl", base + "_el") if path == base else (path,):
-                try:
-                    os.unlink(p)
-                    removed.append(p)
-                except OSError:  # gone already, or not ours to remove
-                    pass
-        finally:
-            for fd in locks:
-                os.close(fd)
+def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0) -> list[str]:
+    """Remove the candidates (and their lock files, and a port's named semaphore) that no living
+    process uses: none whose Fast DDS lock a living process holds (:func:`_take_locks`, taken
+    until the files are gone: a live listener or segment owner) and none that a process maps or
+    holds open (:func:`shm_in_use`, a scan of /proc that a process starting meanwhile escapes;
+    the processes in ``exclude`` are not looked at: the launcher itself, whose roll call's
+    participant is gone but whose Fast DDS unmaps what it mapped of other participants only
+    later). The port numbers 7000 and up are one pool for every ROS domain on the machine (a new
+    participant of any run takes the lowest free one, the number a killed node just left), so a
+    port removed under a live listener cuts that listener off from every process that opens the
+    port later (docs/explanation/lockstep.md).
+
+    A candidate whose lock is free but that some process still maps has no owner left: a sender
+    to a port whose listener was killed, or a participant starting anywhere on the machine that
+    opens the pool's ports one by one to find a free one (for up to its health check, ~1 s). It
+    is looked at again every 50 ms until it is unmapped (then removed), a process takes its lock
+    (then kept), or ``wait_s`` is over (then left: a living process still maps it)."""
+    removed: list[str] = []
+    pending = set(candidates)
+    deadline = time.monotonic() + wait_s
+    while pending:
+        used = shm_in_use(exclude)
+        mapped: set[str] = set()
+        for path in sorted(pending):
+            base = path[:-3] if path.endswith(("_el", "_sl")) else path
+            m = re.match(r"^sem\.fastrtps_(port\d+)_mutex$", os.path.basename(path))
+            if m:
+                base = os.path.join(SHM_DIR, f"fastrtps_{m.group(1)}")
+            port = re.match(r"^fastrtps_(port\d+)$", os.path.basename(base))
+            sem = os.path.join(SHM_DIR, f"sem.fastrtps_{port.group(1)}_mutex") if port else None
+            group = {base, base + "_el", base + "_sl", path, *([sem] if sem else [])}
+            locks = _take_locks(base)
+            if locks is None:  # a living owner: not stale
+                continue
+            try:
+                if group & used:
+                    mapped.add(path)
+                    continue
+                # the lock files last: while they stand (locked), no new process takes the port
+                for p in (path, *([sem] if sem else []), base + "_sl", base + "_el") if path == base else (path,):
+                    try:
+                        os.unlink(p)
+                        removed.append(p)
+                    except OSError:  # gone already, or not ours to remove
+                        pass
+            finally:
+                for fd in locks:
+                    os.close(fd)
+        pending = mapped
+        if pending and time.monotonic() < deadline:
+            time.sleep(0.05)
+        else:
+            break
     return removed
 
 
@@ -619,7 +658,7 @@ class Launcher:
         self.run_plan = None
         self.children: list[Child] = []
         self.host: NodeHost | None = None  # the separate layout's (nodes.node_host)
-        self.shm_at_start: set[str] | None = None  # the Fast DDS files before the first child
+        self.shm_at_start: dict[str, tuple[int, int]] | None = None  # the Fast DDS files before the first child
         self._signal: list[int] = []
 
     def log(self, text: str, level: int = logging.INFO) -> None:
@@ -711,11 +750,13 @@ class Launcher:
         candidates: set[str] = set()
         for c in self.children:
             candidates |= c.shm
-        # and every Fast DDS file that appeared during the run and no living process uses: a node
-        # killed between two snapshots leaves files no snapshot saw (remove_stale_shm keeps any in use)
+        # and every Fast DDS file that appeared during the run, or was made anew under a name that
+        # was there at the start (a dead listener's port, taken over), and no living process uses:
+        # a node killed between two snapshots leaves files no snapshot saw (remove_stale_shm keeps
+        # any in use)
         if self.shm_at_start is not None:
-            candidates |= _shm_files() - self.shm_at_start
-        return remove_stale_shm(candidates)
+            candidates |= {f for f, ident in _shm_identities().items() if self.shm_at_start.get(f) != ident}
+        return remove_stale_shm(candidates, exclude={os.getpid()}, wait_s=SHM_RETRY_S)
 
     @staticmethod
     def _proc_state(pid: int) -> str:
@@ -758,7 +799,7 @@ class Launcher:
     def _run(self, tmp: str) -> LaunchResult:
         compile_package()  # before any node imports the package
         params = self._params(tmp)
-        self.shm_at_start = _shm_files()
+        self.shm_at_start = _shm_identities()
         env = child_environment(os.environ, self.network, self.domain_id)
         self.launched = time.monotonic()
         commands = self._commands(params)
