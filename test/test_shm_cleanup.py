@@ -222,7 +222,7 @@ def test_a_port_made_anew_under_a_name_there_at_the_start_is_the_runs(in_tmp, mo
     taken = _port_files(in_tmp, 7009)
     untouched = _port_files(in_tmp, 7010)
     run = object.__new__(launcher.Launcher)  # only the clean-up's state: no run request needed
-    run.children = []
+    run.children, run.host = [], None
     run.shm_at_start = launcher._shm_identities()
     assert set(run.shm_at_start) == set(taken.values()) | set(untouched.values())
     for key in ("port", "el"):  # made anew by the run's node: a new file is written, then takes the name

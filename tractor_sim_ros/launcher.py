@@ -57,6 +57,8 @@ SHM_DIR = "/dev/shm"
 #: maps to be unmapped: a participant starting on the machine looks at the pool's ports one by one
 #: (Fast DDS's health check of a port: up to 1 s each) [s]
 SHM_RETRY_S = 2.0
+#: How long the clean-up waits beyond the stop's own waits for the run's processes to be gone [s]
+REAP_S = 10.0
 _SHM_NAME = re.compile(r"^(sem\.)?fastrtps_")
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -233,7 +235,7 @@ def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0) -> l
     (then kept), or ``wait_s`` is over (then left: a living process still maps it)."""
     removed: list[str] = []
     pending = set(candidates)
-    deadline = time.monotonic() + wait_s
+    deadline: float | None = None  # from the end of the first look (a look at /proc takes ~1 s under load)
     while pending:
         used = shm_in_use(exclude)
         mapped: set[str] = set()
@@ -263,6 +265,8 @@ def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0) -> l
                 for fd in locks:
                     os.close(fd)
         pending = mapped
+        if deadline is None:
+            deadline = time.monotonic() + wait_s
         if pending and time.monotonic() < deadline:
             time.sleep(0.05)
         else:
@@ -746,7 +750,17 @@ class Launcher:
         if self.host is not None:  # its nodes gone, it exits (SIGKILLed after a grace period)
             self.host.close()
 
+    def _await_reaped(self) -> None:
+        """Wait, up to ``REAP_S``, until every process of the run is gone (reaped, by this process
+        or by the node host): a SIGKILLed process maps its files until the kernel has torn it
+        down, which takes seconds on a loaded core, and the clean-up leaves a mapped file."""
+        procs = [c.proc for c in self.children] + ([self.host.proc] if self.host is not None else [])
+        deadline = time.monotonic() + REAP_S
+        while any(p.poll() is None for p in procs) and time.monotonic() < deadline:
+            time.sleep(0.02)
+
     def _cleanup_shm(self) -> list[str]:
+        self._await_reaped()
         candidates: set[str] = set()
         for c in self.children:
             candidates |= c.shm
