@@ -222,13 +222,28 @@ def test_a_port_made_anew_under_a_name_there_at_the_start_is_the_runs(in_tmp, mo
     taken = _port_files(in_tmp, 7009)
     untouched = _port_files(in_tmp, 7010)
     run = object.__new__(launcher.Launcher)  # only the clean-up's state: no run request needed
-    run.children, run.host = [], None
+    run.children, run.host, run.roll_call = [], None, None
     run.shm_at_start = launcher._shm_identities()
     assert set(run.shm_at_start) == set(taken.values()) | set(untouched.values())
     for key in ("port", "el"):  # made anew by the run's node: a new file is written, then takes the name
         with open(taken[key] + ".new", "w") as fh:
             fh.write("y")
         os.replace(taken[key] + ".new", taken[key])
+    removed = run._cleanup_shm()
+    assert sorted(removed) == sorted(taken.values())
+    assert all(os.path.exists(p) for p in untouched.values())
+
+
+def test_a_port_the_roll_call_mapped_is_the_runs_even_under_its_old_name_and_inode(in_tmp):
+    """The launcher's own participant (its roll call, the domain's first: participant 0) takes
+    the domain's first port; a file left there by an earlier run, taken over as it is (same name,
+    same inode), is the run's once the roll call was seen to map it."""
+    taken = _port_files(in_tmp, 7011)
+    untouched = _port_files(in_tmp, 7012)
+    run = object.__new__(launcher.Launcher)
+    run.children, run.host = [], None
+    run.roll_call = type("SeenRollCall", (), {"shm": {taken["port"]}})()
+    run.shm_at_start = launcher._shm_identities()  # nothing made anew: only the roll call's look names it
     removed = run._cleanup_shm()
     assert sorted(removed) == sorted(taken.values())
     assert all(os.path.exists(p) for p in untouched.values())

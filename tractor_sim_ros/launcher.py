@@ -274,13 +274,17 @@ def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0) -> l
     return removed
 
 
-def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, moot=None) -> dict | None:
+def other_run(
+    domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, moot=None, seen: set[str] | None = None
+) -> dict | None:
     """The wiring (key -> value) of another run's conductor on ``domain_id``, if one answers
     within ``wait_s`` (its wiring is transient-local: a live conductor delivers it to any new
     reader within tens of milliseconds on this machine); None if the domain is free (or
     ``stop``, a threading.Event, is set first, or ``moot``, a callable asked every
     ``CENSUS_EVERY_S``, says that nobody can answer: :class:`DomainWatch`; its participant then
-    goes once the graph is quiet, :func:`_quiet_graph`, within ``wait_s``)."""
+    goes once the graph is quiet, :func:`_quiet_graph`, within ``wait_s``). ``seen`` gets the Fast
+    DDS files this process maps while its participant lives (its own ports, and what it mapped of
+    the others'): files of the run, which its launcher's clean-up looks at."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticStatus
     from rclpy.executors import SingleThreadedExecutor
@@ -304,6 +308,8 @@ def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, m
             if kv.get("run_id", "") != own_run_id:
                 found.append(kv)
 
+        if seen is not None:  # its own ports are mapped from here to its end
+            seen |= shm_files_of(os.getpid())
         node.create_subscription(DiagnosticStatus, wire.WIRING_TOPIC, on_wiring, wire.qos(wire.LATCHED))
         executor = SingleThreadedExecutor(context=ctx)
         executor.add_node(node)
@@ -324,6 +330,8 @@ def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, m
                     found[:] = answer
                     break
             executor.spin_once(timeout_sec=0.02)
+        if seen is not None:
+            seen |= shm_files_of(os.getpid())
         executor.shutdown()
         node.destroy_node()
         return found[0] if found else None
@@ -416,6 +424,7 @@ class RollCall:
         self.refusal = ""
         self.error = ""
         self._stop = threading.Event()
+        self.shm: set[str] = set()  # the Fast DDS files its participant was seen to map (other_run's seen)
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # DDS stays on this machine
         os.environ["ROS_DOMAIN_ID"] = str(domain_id)
         self.watch = DomainWatch(domain_id)
@@ -423,7 +432,12 @@ class RollCall:
         def ask():
             try:
                 wiring = other_run(
-                    domain_id, run_id, ROLL_CALL_S if wait_s is None else wait_s, self._stop, self.watch.look
+                    domain_id,
+                    run_id,
+                    ROLL_CALL_S if wait_s is None else wait_s,
+                    self._stop,
+                    self.watch.look,
+                    self.shm,
                 )
             except Exception as exc:
                 self.error = f"roll call of ROS domain {domain_id} failed: {exc}"
@@ -764,6 +778,10 @@ class Launcher:
         candidates: set[str] = set()
         for c in self.children:
             candidates |= c.shm
+        # and the roll call's (its participant in this process: the domain's first, whose port a
+        # file left by an earlier run may be, taken over under the same name and inode)
+        if self.roll_call is not None:
+            candidates |= self.roll_call.shm
         # and every Fast DDS file that appeared during the run, or was made anew under a name that
         # was there at the start (a dead listener's port, taken over), and no living process uses:
         # a node killed between two snapshots leaves files no snapshot saw (remove_stale_shm keeps
