@@ -50,6 +50,7 @@ def in_tmp(tmp_path, monkeypatch):
     race: the listener opened the port after the scan passed it)."""
     monkeypatch.setattr(launcher, "SHM_DIR", str(tmp_path))
     monkeypatch.setattr(launcher, "shm_in_use", lambda exclude=(): set())
+    monkeypatch.setattr(launcher, "shm_users", lambda exclude=(): {})
     return tmp_path
 
 
@@ -222,7 +223,7 @@ def test_a_port_made_anew_under_a_name_there_at_the_start_is_the_runs(in_tmp, mo
     taken = _port_files(in_tmp, 7009)
     untouched = _port_files(in_tmp, 7010)
     run = object.__new__(launcher.Launcher)  # only the clean-up's state: no run request needed
-    run.children, run.host, run.roll_call = [], None, None
+    run.children, run.host, run.roll_call, run.pids_at_start = [], None, None, set()
     run.shm_at_start = launcher._shm_identities()
     assert set(run.shm_at_start) == set(taken.values()) | set(untouched.values())
     for key in ("port", "el"):  # made anew by the run's node: a new file is written, then takes the name
@@ -241,9 +242,29 @@ def test_a_port_the_roll_call_mapped_is_the_runs_even_under_its_old_name_and_ino
     taken = _port_files(in_tmp, 7011)
     untouched = _port_files(in_tmp, 7012)
     run = object.__new__(launcher.Launcher)
-    run.children, run.host = [], None
+    run.children, run.host, run.pids_at_start = [], None, set()
     run.roll_call = type("SeenRollCall", (), {"shm": {taken["port"]}})()
     run.shm_at_start = launcher._shm_identities()  # nothing made anew: only the roll call's look names it
     removed = run._cleanup_shm()
     assert sorted(removed) == sorted(taken.values())
     assert all(os.path.exists(p) for p in untouched.values())
+
+
+def test_a_stale_port_only_processes_older_than_the_run_map_is_left_without_waiting(in_tmp_seen, monkeypatch):
+    """Another run's node that remembers a dead participant maps its files until it forgets it
+    (its lease, 10 s and more): no wait for it (a refused launch is refused within 5 s), the
+    files stay, as any file a living process maps."""
+    files = _port_files(in_tmp_seen, 7013)
+    mapper = _mapper(files["port"])
+
+    def pause(_s):
+        raise AssertionError("waited for a process older than the run")
+
+    monkeypatch.setattr(launcher.time, "sleep", pause)
+    try:
+        removed = launcher.remove_stale_shm(set(files.values()), wait_s=60.0, older={mapper.pid})
+    finally:
+        mapper.stdin.close()
+        mapper.wait()
+    assert removed == [], removed
+    assert all(os.path.exists(p) for p in files.values())

@@ -177,15 +177,26 @@ def _shm_identities() -> dict[str, tuple[int, int]]:
     return out
 
 
-def shm_in_use(exclude=()) -> set[str]:
-    """Every Fast DDS shm file some living process maps or holds open; the processes in
-    ``exclude`` (pids) are not looked at."""
-    used: set[str] = set()
+def shm_users(exclude=()) -> dict[str, set[int]]:
+    """Every Fast DDS shm file some living process maps or holds open, with those processes;
+    the processes in ``exclude`` (pids) are not looked at."""
+    users: dict[str, set[int]] = {}
     for d in glob.glob("/proc/[0-9]*"):
         pid = int(os.path.basename(d))
         if pid not in exclude:
-            used |= shm_files_of(pid)
-    return used
+            for f in shm_files_of(pid):
+                users.setdefault(f, set()).add(pid)
+    return users
+
+
+def shm_in_use(exclude=()) -> set[str]:
+    """Every Fast DDS shm file some living process maps or holds open (:func:`shm_users`)."""
+    return set(shm_users(exclude))
+
+
+def living_pids() -> set[int]:
+    """The processes alive now."""
+    return {int(os.path.basename(d)) for d in glob.glob("/proc/[0-9]*")}
 
 
 def _take_locks(base: str) -> list[int] | None:
@@ -216,11 +227,11 @@ def _take_locks(base: str) -> list[int] | None:
     return fds
 
 
-def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0) -> list[str]:
+def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0, older=frozenset()) -> list[str]:
     """Remove the candidates (and their lock files, and a port's named semaphore) that no living
     process uses: none whose Fast DDS lock a living process holds (:func:`_take_locks`, taken
     until the files are gone: a live listener or segment owner) and none that a process maps or
-    holds open (:func:`shm_in_use`, a scan of /proc that a process starting meanwhile escapes;
+    holds open (:func:`shm_users`, a scan of /proc that a process starting meanwhile escapes;
     the processes in ``exclude`` are not looked at: the launcher itself, whose roll call's
     participant is gone but whose Fast DDS unmaps what it mapped of other participants only
     later). The port numbers 7000 and up are one pool for every ROS domain on the machine (a new
@@ -232,12 +243,15 @@ def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0) -> l
     to a port whose listener was killed, or a participant starting anywhere on the machine that
     opens the pool's ports one by one to find a free one (for up to its health check, ~1 s). It
     is looked at again every 50 ms until it is unmapped (then removed), a process takes its lock
-    (then kept), or ``wait_s`` is over (then left: a living process still maps it)."""
+    (then kept), or ``wait_s`` is over (then left: a living process still maps it). Not when
+    every process that maps it is in ``older`` (alive before the run started): another run's
+    node that remembers a dead participant unmaps it only when it forgets it (its lease, 10 s and
+    more), and waiting for it would delay every refused launch (refused within 5 s)."""
     removed: list[str] = []
     pending = set(candidates)
     deadline: float | None = None  # from the end of the first look (a look at /proc takes ~1 s under load)
     while pending:
-        used = shm_in_use(exclude)
+        users = shm_users(exclude)
         mapped: set[str] = set()
         for path in sorted(pending):
             base = path[:-3] if path.endswith(("_el", "_sl")) else path
@@ -251,8 +265,10 @@ def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0) -> l
             if locks is None:  # a living owner: not stale
                 continue
             try:
-                if group & used:
-                    mapped.add(path)
+                mappers = set().union(*(users.get(f, set()) for f in group))
+                if mappers:
+                    if mappers - set(older):  # a process of the run, or one started since: it goes
+                        mapped.add(path)
                     continue
                 # the lock files last: while they stand (locked), no new process takes the port
                 for p in (path, *([sem] if sem else []), base + "_sl", base + "_el") if path == base else (path,):
@@ -677,6 +693,7 @@ class Launcher:
         self.children: list[Child] = []
         self.host: NodeHost | None = None  # the separate layout's (nodes.node_host)
         self.shm_at_start: dict[str, tuple[int, int]] | None = None  # the Fast DDS files before the first child
+        self.pids_at_start: set[int] = set()  # the processes alive then
         self._signal: list[int] = []
 
     def log(self, text: str, level: int = logging.INFO) -> None:
@@ -788,7 +805,7 @@ class Launcher:
         # any in use)
         if self.shm_at_start is not None:
             candidates |= {f for f, ident in _shm_identities().items() if self.shm_at_start.get(f) != ident}
-        return remove_stale_shm(candidates, exclude={os.getpid()}, wait_s=SHM_RETRY_S)
+        return remove_stale_shm(candidates, exclude={os.getpid()}, wait_s=SHM_RETRY_S, older=self.pids_at_start)
 
     @staticmethod
     def _proc_state(pid: int) -> str:
@@ -832,6 +849,7 @@ class Launcher:
         compile_package()  # before any node imports the package
         params = self._params(tmp)
         self.shm_at_start = _shm_identities()
+        self.pids_at_start = living_pids()
         env = child_environment(os.environ, self.network, self.domain_id)
         self.launched = time.monotonic()
         commands = self._commands(params)
