@@ -53,6 +53,12 @@ ROLL_CALL_S = 3.5
 #: How often the roll call looks at its domain on this machine (nodes.census) while it listens [s]
 CENSUS_EVERY_S = 0.05
 SHM_DIR = "/dev/shm"
+#: How long the clean-up waits for a stale Fast DDS file (its lock free) that a process still
+#: maps to be unmapped: a participant starting on the machine looks at the pool's ports one by one
+#: (Fast DDS's health check of a port: up to 1 s each) [s]
+SHM_RETRY_S = 2.0
+#: How long the clean-up waits beyond the stop's own waits for the run's processes to be gone [s]
+REAP_S = 10.0
 _SHM_NAME = re.compile(r"^(sem\.)?fastrtps_")
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -159,12 +165,38 @@ def _shm_files() -> set[str]:
     return {os.path.join(SHM_DIR, n) for n in names if _SHM_NAME.match(n)}
 
 
-def shm_in_use() -> set[str]:
-    """Every Fast DDS shm file some living process maps or holds open."""
-    used: set[str] = set()
+def _shm_identities() -> dict[str, tuple[int, int]]:
+    """Every Fast DDS shared-memory file in /dev/shm now, with its identity (device, inode): a
+    file removed and made again under the same name (Fast DDS makes a dead listener's port anew
+    for the next participant that takes its number) is another file."""
+    out = {}
+    for path in _shm_files():
+        with contextlib.suppress(OSError):
+            st = os.stat(path)
+            out[path] = (st.st_dev, st.st_ino)
+    return out
+
+
+def shm_users(exclude=()) -> dict[str, set[int]]:
+    """Every Fast DDS shm file some living process maps or holds open, with those processes;
+    the processes in ``exclude`` (pids) are not looked at."""
+    users: dict[str, set[int]] = {}
     for d in glob.glob("/proc/[0-9]*"):
-        used |= shm_files_of(int(os.path.basename(d)))
-    return used
+        pid = int(os.path.basename(d))
+        if pid not in exclude:
+            for f in shm_files_of(pid):
+                users.setdefault(f, set()).add(pid)
+    return users
+
+
+def shm_in_use(exclude=()) -> set[str]:
+    """Every Fast DDS shm file some living process maps or holds open (:func:`shm_users`)."""
+    return set(shm_users(exclude))
+
+
+def living_pids() -> set[int]:
+    """The processes alive now."""
+    return {int(os.path.basename(d)) for d in glob.glob("/proc/[0-9]*")}
 
 
 def _take_locks(base: str) -> list[int] | None:
@@ -195,49 +227,80 @@ def _take_locks(base: str) -> list[int] | None:
     return fds
 
 
-def remove_stale_shm(candidates: set[str]) -> list[str]:
-    """Remove the candidates (and their lock files) that no living process uses: none that a
-    process maps or holds open (:func:`shm_in_use`, a scan of /proc that a process starting
-    meanwhile escapes) and none whose Fast DDS lock a living process holds (:func:`_take_locks`,
-    taken until the files are gone). The port numbers 7000 and up are one pool for every ROS
-    domain on the machine (a new participant of any run takes the lowest free one, the number a
-    killed node just left), so a port removed under a live listener cuts that listener off from
-    every process that opens the port later (docs/explanation/lockstep.md)."""
-    if not candidates:
-        return []
-    used = shm_in_use()
-    removed = []
-    for path in sorted(candidates):
-        base = path[:-3] if path.endswith(("_el", "_sl")) else path
-        m = re.match(r"^sem\.fastrtps_(port\d+)_mutex$", os.path.basename(path))
-        if m:
-            base = os.path.join(SHM_DIR, f"fastrtps_{m.group(1)}")
-        group = {base, base + "_el", base + "_sl", path}
-        if group & used:
-            continue
-        locks = _take_locks(base)
-        if locks is None:
-            continue
-        try:  # the lock files last: while they stand (locked), no new process takes the port
-            for p in (path, base + "_sl", base + "_el") if path == base else (path,):
-                try:
-                    os.unlink(p)
-                    removed.append(p)
-                except OSError:  # gone already, or not ours to remove
-                    pass
-        finally:
-            for fd in locks:
-                os.close(fd)
+def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0, older=frozenset()) -> list[str]:
+    """Remove the candidates (and their lock files, and a port's named semaphore) that no living
+    process uses: none whose Fast DDS lock a living process holds (:func:`_take_locks`, taken
+    until the files are gone: a live listener or segment owner) and none that a process maps or
+    holds open (:func:`shm_users`, a scan of /proc that a process starting meanwhile escapes;
+    the processes in ``exclude`` are not looked at: the launcher itself, whose roll call's
+    participant is gone but whose Fast DDS unmaps what it mapped of other participants only
+    later). The port numbers 7000 and up are one pool for every ROS domain on the machine (a new
+    participant of any run takes the lowest free one, the number a killed node just left), so a
+    port removed under a live listener cuts that listener off from every process that opens the
+    port later (docs/explanation/lockstep.md).
+
+    A candidate whose lock is free but that some process still maps has no owner left: a sender
+    to a port whose listener was killed, or a participant starting anywhere on the machine that
+    opens the pool's ports one by one to find a free one (for up to its health check, ~1 s). It
+    is looked at again every 50 ms until it is unmapped (then removed), a process takes its lock
+    (then kept), or ``wait_s`` is over (then left: a living process still maps it). Not when
+    every process that maps it is in ``older`` (alive before the run started): another run's
+    node that remembers a dead participant unmaps it only when it forgets it (its lease, 10 s and
+    more), and waiting for it would delay every refused launch (refused within 5 s)."""
+    removed: list[str] = []
+    pending = set(candidates)
+    deadline: float | None = None  # from the end of the first look (a look at /proc takes ~1 s under load)
+    while pending:
+        users = shm_users(exclude)
+        mapped: set[str] = set()
+        for path in sorted(pending):
+            base = path[:-3] if path.endswith(("_el", "_sl")) else path
+            m = re.match(r"^sem\.fastrtps_(port\d+)_mutex$", os.path.basename(path))
+            if m:
+                base = os.path.join(SHM_DIR, f"fastrtps_{m.group(1)}")
+            port = re.match(r"^fastrtps_(port\d+)$", os.path.basename(base))
+            sem = os.path.join(SHM_DIR, f"sem.fastrtps_{port.group(1)}_mutex") if port else None
+            group = {base, base + "_el", base + "_sl", path, *([sem] if sem else [])}
+            locks = _take_locks(base)
+            if locks is None:  # a living owner: not stale
+                continue
+            try:
+                mappers = set().union(*(users.get(f, set()) for f in group))
+                if mappers:
+                    if mappers - set(older):  # a process of the run, or one started since: it goes
+                        mapped.add(path)
+                    continue
+                # the lock files last: while they stand (locked), no new process takes the port
+                for p in (path, *([sem] if sem else []), base + "_sl", base + "_el") if path == base else (path,):
+                    try:
+                        os.unlink(p)
+                        removed.append(p)
+                    except OSError:  # gone already, or not ours to remove
+                        pass
+            finally:
+                for fd in locks:
+                    os.close(fd)
+        pending = mapped
+        if deadline is None:
+            deadline = time.monotonic() + wait_s
+        if pending and time.monotonic() < deadline:
+            time.sleep(0.05)
+        else:
+            break
     return removed
 
 
-def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, moot=None) -> dict | None:
+def other_run(
+    domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, moot=None, seen: set[str] | None = None
+) -> dict | None:
     """The wiring (key -> value) of another run's conductor on ``domain_id``, if one answers
     within ``wait_s`` (its wiring is transient-local: a live conductor delivers it to any new
     reader within tens of milliseconds on this machine); None if the domain is free (or
     ``stop``, a threading.Event, is set first, or ``moot``, a callable asked every
     ``CENSUS_EVERY_S``, says that nobody can answer: :class:`DomainWatch`; its participant then
-    goes once the graph is quiet, :func:`_quiet_graph`, within ``wait_s``)."""
+    goes once the graph is quiet, :func:`_quiet_graph`, within ``wait_s``). ``seen`` gets the Fast
+    DDS files this process maps while its participant lives (its own ports, and what it mapped of
+    the others'): files of the run, which its launcher's clean-up looks at."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticStatus
     from rclpy.executors import SingleThreadedExecutor
@@ -261,6 +324,8 @@ def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, m
             if kv.get("run_id", "") != own_run_id:
                 found.append(kv)
 
+        if seen is not None:  # its own ports are mapped from here to its end
+            seen |= shm_files_of(os.getpid())
         node.create_subscription(DiagnosticStatus, wire.WIRING_TOPIC, on_wiring, wire.qos(wire.LATCHED))
         executor = SingleThreadedExecutor(context=ctx)
         executor.add_node(node)
@@ -281,6 +346,8 @@ def other_run(domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, m
                     found[:] = answer
                     break
             executor.spin_once(timeout_sec=0.02)
+        if seen is not None:
+            seen |= shm_files_of(os.getpid())
         executor.shutdown()
         node.destroy_node()
         return found[0] if found else None
@@ -373,6 +440,7 @@ class RollCall:
         self.refusal = ""
         self.error = ""
         self._stop = threading.Event()
+        self.shm: set[str] = set()  # the Fast DDS files its participant was seen to map (other_run's seen)
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # DDS stays on this machine
         os.environ["ROS_DOMAIN_ID"] = str(domain_id)
         self.watch = DomainWatch(domain_id)
@@ -380,7 +448,12 @@ class RollCall:
         def ask():
             try:
                 wiring = other_run(
-                    domain_id, run_id, ROLL_CALL_S if wait_s is None else wait_s, self._stop, self.watch.look
+                    domain_id,
+                    run_id,
+                    ROLL_CALL_S if wait_s is None else wait_s,
+                    self._stop,
+                    self.watch.look,
+                    self.shm,
                 )
             except Exception as exc:
                 self.error = f"roll call of ROS domain {domain_id} failed: {exc}"
@@ -619,7 +692,8 @@ class Launcher:
         self.run_plan = None
         self.children: list[Child] = []
         self.host: NodeHost | None = None  # the separate layout's (nodes.node_host)
-        self.shm_at_start: set[str] | None = None  # the Fast DDS files before the first child
+        self.shm_at_start: dict[str, tuple[int, int]] | None = None  # the Fast DDS files before the first child
+        self.pids_at_start: set[int] = set()  # the processes alive then
         self._signal: list[int] = []
 
     def log(self, text: str, level: int = logging.INFO) -> None:
@@ -707,15 +781,31 @@ class Launcher:
         if self.host is not None:  # its nodes gone, it exits (SIGKILLed after a grace period)
             self.host.close()
 
+    def _await_reaped(self) -> None:
+        """Wait, up to ``REAP_S``, until every process of the run is gone (reaped, by this process
+        or by the node host): a SIGKILLed process maps its files until the kernel has torn it
+        down, which takes seconds on a loaded core, and the clean-up leaves a mapped file."""
+        procs = [c.proc for c in self.children] + ([self.host.proc] if self.host is not None else [])
+        deadline = time.monotonic() + REAP_S
+        while any(p.poll() is None for p in procs) and time.monotonic() < deadline:
+            time.sleep(0.02)
+
     def _cleanup_shm(self) -> list[str]:
+        self._await_reaped()
         candidates: set[str] = set()
         for c in self.children:
             candidates |= c.shm
-        # and every Fast DDS file that appeared during the run and no living process uses: a node
-        # killed between two snapshots leaves files no snapshot saw (remove_stale_shm keeps any in use)
+        # and the roll call's (its participant in this process: the domain's first, whose port a
+        # file left by an earlier run may be, taken over under the same name and inode)
+        if self.roll_call is not None:
+            candidates |= self.roll_call.shm
+        # and every Fast DDS file that appeared during the run, or was made anew under a name that
+        # was there at the start (a dead listener's port, taken over), and no living process uses:
+        # a node killed between two snapshots leaves files no snapshot saw (remove_stale_shm keeps
+        # any in use)
         if self.shm_at_start is not None:
-            candidates |= _shm_files() - self.shm_at_start
-        return remove_stale_shm(candidates)
+            candidates |= {f for f, ident in _shm_identities().items() if self.shm_at_start.get(f) != ident}
+        return remove_stale_shm(candidates, exclude={os.getpid()}, wait_s=SHM_RETRY_S, older=self.pids_at_start)
 
     @staticmethod
     def _proc_state(pid: int) -> str:
@@ -758,7 +848,8 @@ class Launcher:
     def _run(self, tmp: str) -> LaunchResult:
         compile_package()  # before any node imports the package
         params = self._params(tmp)
-        self.shm_at_start = _shm_files()
+        self.shm_at_start = _shm_identities()
+        self.pids_at_start = living_pids()
         env = child_environment(os.environ, self.network, self.domain_id)
         self.launched = time.monotonic()
         commands = self._commands(params)
