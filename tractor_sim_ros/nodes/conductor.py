@@ -31,9 +31,9 @@ from .loop import Actor, SimClock, raw_publisher
 from .participant import (
     BUSY_MARK,
     STRANGER_MARK,
+    ForeignTick,
     RunFailure,
     RunRefused,
-    busy_message,
     drops,
     other_run_message,
     values_in_order,
@@ -163,6 +163,7 @@ class Conductor(Actor):
         # reads /clock, so this reader is the run's look at it
         self.loop = loop
         self.stranger_said = False
+        self.foreign_tick: ForeignTick | None = None  # the first such tick before t0
         self.foreign_clock_sub = loop.subscribe(
             node, codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, qos, self._on_foreign_clock
         )
@@ -476,7 +477,13 @@ class Conductor(Actor):
         which refuses this run. During the run, a tick not its own: a stranger's, said once."""
         sec, nanosec = codecs.decode_clock(data)
         if not self.running:
-            raise RunRefused(busy_message("this run", self.others, sec + nanosec * 1e-9))
+            # refused once that run's wiring has come (the line names it), at most WIRING_WAIT_S
+            # later (poll): its latched wiring comes through a reliable exchange a best-effort tick
+            # does not wait for, and a start-up that takes the tick first must not say the run's
+            # line without its name (test_ros_runs_apart, a loaded machine)
+            if self.foreign_tick is None:
+                self.foreign_tick = ForeignTick("this run", self, sec + nanosec * 1e-9, prefix="")
+            return
         k = self.tick.index(sec, nanosec)
         if not self.stranger_said and (k < 0 or k > self.k):  # (its own ticks are t_0 .. t_k)
             self.stranger_said = True
@@ -553,6 +560,8 @@ class Conductor(Actor):
         return [p for p, r in zip(self.participants + self.observers, self.ready + self.observer_ready) if not r]
 
     def poll(self, now: float):
+        if not self.running and self.foreign_tick is not None:
+            return self.foreign_tick.due(now)
         if not self.running:
             if not self.announced:
                 if now < self.announce_at:

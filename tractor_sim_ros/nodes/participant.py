@@ -151,16 +151,26 @@ def busy_message(who: str, others: dict, clock_t: float | None) -> str:
 
 class ForeignTick:
     """Another run's /clock tick, taken: the node acts on nothing from then on and is refused
-    (:meth:`due`) once the other run's wiring has come, or after WIRING_WAIT_S."""
+    (:meth:`due`) once the other run's wiring has come, or after WIRING_WAIT_S. ``watch`` is what
+    holds the other runs' wirings seen (``.others``: run id -> key -> value): a :class:`DomainWatch`,
+    or the conductor itself; ``prefix`` starts the line (default: ``who`` and a colon)."""
 
-    def __init__(self, who: str, watch: DomainWatch, t: float):
+    def __init__(self, who: str, watch, t: float, prefix: str | None = None):
         self.who, self.watch, self.t = who, watch, t
+        self.prefix = f"{who}: " if prefix is None else prefix
         self.refuse_at = time.monotonic() + WIRING_WAIT_S
+        self.looked = False
 
     def due(self, now: float) -> float:
-        """Raise RunRefused when it is time; else the wall time to look again."""
+        """Raise RunRefused when it is time; else the wall time to look again. At WIRING_WAIT_S,
+        one more look first (due now: the loop takes what has come without waiting): a process
+        busy in its start-up may not have spun for longer than that, the wiring waiting in its
+        reader."""
+        if not self.watch.others and now >= self.refuse_at and not self.looked:
+            self.looked = True
+            return now
         if self.watch.others or now >= self.refuse_at:
-            raise RunRefused(f"{self.who}: {busy_message(self.who, self.watch.others, self.t)}")
+            raise RunRefused(f"{self.prefix}{busy_message(self.who, self.watch.others, self.t)}")
         return min(self.refuse_at, now + 0.02)
 
 
