@@ -150,10 +150,17 @@ def shm_files_of(pid: int) -> set[str]:
         pass
     out = {p for p in found if _SHM_NAME.match(os.path.basename(p))}
     for p in list(out):  # the named semaphore of a port segment
-        m = re.match(r"^fastrtps_(port\d+)$", os.path.basename(p))
-        if m:
-            out.add(os.path.join(SHM_DIR, f"sem.fastrtps_{m.group(1)}_mutex"))
+        sem = _port_semaphore(p)
+        if sem is not None:
+            out.add(sem)
     return out
+
+
+def _port_semaphore(path: str) -> str | None:
+    """The named semaphore Fast DDS keeps beside a port segment (``fastrtps_portN`` ->
+    ``sem.fastrtps_portN_mutex``), None for any other file."""
+    m = re.match(r"^fastrtps_(port\d+)$", os.path.basename(path))
+    return os.path.join(SHM_DIR, f"sem.fastrtps_{m.group(1)}_mutex") if m else None
 
 
 def _shm_files() -> set[str]:
@@ -258,8 +265,7 @@ def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0, olde
             m = re.match(r"^sem\.fastrtps_(port\d+)_mutex$", os.path.basename(path))
             if m:
                 base = os.path.join(SHM_DIR, f"fastrtps_{m.group(1)}")
-            port = re.match(r"^fastrtps_(port\d+)$", os.path.basename(base))
-            sem = os.path.join(SHM_DIR, f"sem.fastrtps_{port.group(1)}_mutex") if port else None
+            sem = _port_semaphore(base)
             group = {base, base + "_el", base + "_sl", path, *([sem] if sem else [])}
             locks = _take_locks(base)
             if locks is None:  # a living owner: not stale

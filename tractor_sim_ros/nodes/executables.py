@@ -235,6 +235,8 @@ def attach_parameters(conductor) -> None:
     existed (checked by config.check_rtf_set, taken by the parameter), is its pace from t0: rclpy
     answers the parameter services whenever the node is spun, and start-up spins it (the domain
     probe while the start is solved), so such a set was answered "successful" and then ignored."""
+    # the conductor's callback checks as check_rtf_set did, then applies: one check from here on
+    conductor.node.remove_on_set_parameters_callback(check_rtf_set)
     conductor.node.add_on_set_parameters_callback(conductor.on_set_parameters)
     rtf = float(conductor.node.get_parameter("rtf").value)
     if rtf != conductor.rtf:
