@@ -226,6 +226,13 @@ def test_strangers_on_a_domain_are_other_processes_participants_and_sockets(tmp_
             True,
             ["udp port 23913"],
         )
+        # a socket gone when the table is read again after the descriptors: a process that was
+        # closing it (one of this run's nodes ending, its descriptors already unreadable), no stranger
+        reads = iter([texts, [UDP_HEADER + "\n" + "\n".join(own_udp)]])
+        assert census.strangers_on_domain(66, {os.getpid()}, shm_dir=str(tmp_path), udp_texts=lambda: next(reads)) == (
+            True,
+            [],
+        )
         # the same port held by one of this run's processes; another domain's port: nobody's business
         import socket
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable
 
 SHM_DIR = "/dev/shm"
 #: RTPS port mapping (OMG DDSI-RTPS 2.3, 9.6.1.1; Fast DDS defaults): PB + DG d + d3 + PG i
@@ -242,7 +243,7 @@ def strangers_on_domain(
     own: set[int],
     pid: int | None = None,
     shm_dir: str = SHM_DIR,
-    udp_texts: list[str] | None = None,
+    udp_texts: list[str] | Callable[[], list[str]] | None = None,
     own_parents: set[int] | None = None,
 ) -> tuple[bool, list[str]]:
     """What this machine shows on ``domain`` beside the processes ``own``: (whether process
@@ -253,7 +254,12 @@ def strangers_on_domain(
     port N or metatraffic N - 1) nor one of ``own``'s (``"udp port N"``): a participant without a
     shared-memory port file (Fast DDS on UDP only, another rmw) still binds its domain's ports.
     A process whose parent is in ``own_parents`` counts as one of ``own`` (a node host's forks).
-    Raises OSError when the census cannot be read."""
+    A socket counts only if it is still bound after the file descriptors were read: one of
+    ``own`` that exits between the two reads (a run's node ending) has closed its sockets by then,
+    and its inode, not among the descriptors any more, would otherwise read as a stranger's.
+    ``udp_texts``: the UDP tables' texts (a list every read sees, or a callable read each time;
+    None: the kernel's, :data:`UDP_TABLES`). Raises OSError when the census cannot be read."""
+    read_udp = _udp_texts if udp_texts is None else udp_texts if callable(udp_texts) else lambda: udp_texts
     pid = os.getpid() if pid is None else pid
     found = domain_participants(domain, shm_dir)
     if own_parents:
@@ -267,15 +273,17 @@ def strangers_on_domain(
     known = {p for port in found for p in (port - 1, port)}
     block = domain_port_block(domain)
     unknown = {
-        port: inodes
-        for port, inodes in bound_udp_ports(_udp_texts() if udp_texts is None else udp_texts).items()
-        if port in block and port not in known
+        port: inodes for port, inodes in bound_udp_ports(read_udp()).items() if port in block and port not in known
     }
     if unknown:  # (only then the file descriptors of this run's processes)
         if own_parents:  # a fork binds its sockets before its port file shows it
             own = own | {int(e) for e in os.listdir("/proc") if e.isdigit() and _parent(int(e)) in own_parents}
         mine = socket_inodes(own | {pid})
-        others += [f"udp port {port}" for port, inodes in sorted(unknown.items()) if not inodes <= mine]
+        still = bound_udp_ports(read_udp())  # after the descriptors: a socket closed since was own's
+        for port, inodes in sorted(unknown.items()):
+            theirs = (inodes & still.get(port, set())) - mine
+            if theirs:
+                others.append(f"udp port {port}")
     return seen, others
 
 
