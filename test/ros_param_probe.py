@@ -17,6 +17,7 @@ two-topic service discovery race of Fast DDS: ros2/rclpy#1181, ros2/rmw_fastrtps
 and the client would wait for it forever (a one-core suite, /tmp/ci11/taskset1.log)."""
 
 import json
+import os
 import sys
 import time
 
@@ -115,9 +116,11 @@ def main() -> int:
     out["sent_again"] = len(SENT) - len(set(SENT))  # requests sent more than once (diagnostics)
     out["logs"] = logs
     print(json.dumps(out), flush=True)
-    node.destroy_node()
-    rclpy.shutdown()
-    return 0
+    # what the test needs is out (as ros_default_qos_echo.py): an rclpy teardown that hangs after
+    # it (once in a .ci/run of 2026-12-24: the answers printed, the probe alive 120 s later; Fast
+    # DDS 2.14's destroy_participant can hang holding the GIL, nodes/executables.py) must not hold
+    # the test for its timeout
+    os._exit(0)
 
 
 if __name__ == "__main__":
