@@ -59,7 +59,9 @@ got = []
 n.create_subscription(DiagnosticStatus, wire.WIRING_TOPIC, got.append, wire.qos(wire.LATCHED))
 while not got:
     rclpy.spin_once(n, timeout_sec=0.1)
-print(repr({v.key: v.value for v in got[0].values}))
+print(repr({v.key: v.value for v in got[0].values}), flush=True)
+import os
+os._exit(0)  # the answer is out: no rclpy teardown to hang in (ros_param_probe.py)
 """
 
 
