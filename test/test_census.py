@@ -374,3 +374,59 @@ def test_a_node_host_and_its_launcher_are_the_run_of_the_nodes_it_forked(tmp_pat
         for p in (host, stranger):
             p.kill()
             p.wait()
+
+
+def _claim_of(pid, start_ticks, run_id, started_unix_s):
+    """A claim file's record as census.write_claim writes it, for process ``pid``."""
+    wiring = {"run_id": run_id, "conductor_pid": str(pid), "started_unix_s": repr(started_unix_s)}
+    return {"domain": 67, "pid": pid, "start_ticks": start_ticks, "wiring": wiring}
+
+
+def test_a_claim_refuses_a_younger_start_while_its_process_holds_a_participant(tmp_path):
+    """A conductor's claim (census.write_claim: its wiring, its pid and process start time) is an
+    older run's (census.older_claim) for a start that began after that run's conductor, while the
+    claim's process lives with a participant on the domain (its port file locked, as Fast DDS
+    holds it); never for the run itself, a start that began first (it does not give way), a dead
+    process, a reused pid (another start time) or a process whose participant is gone."""
+    import json
+
+    claims, shm = tmp_path / "claims", tmp_path / "shm"
+    shm.mkdir()
+    ports = census.domain_port_range(67)
+    path = census.write_claim(67, {"run_id": "rA", "started_unix_s": repr(1000.0)}, str(claims))
+    assert path == census.claim_path(67, os.getpid(), str(claims)) and os.path.exists(path)
+    record = json.loads(open(path).read())
+    assert record["pid"] == os.getpid() and record["start_ticks"] == census._start_ticks(os.getpid())
+    with open(_port_file(shm, ports[0])) as fh:
+        look = dict(claims_dir=str(claims), shm_dir=str(shm))
+        assert census.older_claim(67, "rB", 999.0, **look) is None  # not yet locked: no participant
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        assert census.older_claim(67, "rB", 1001.0, **look)["run_id"] == "rA"  # began after rA
+        assert census.older_claim(67, "rB", 999.0, **look) is None  # began before rA: rA gives way
+        assert census.older_claim(67, "rA", 1001.0, **look) is None  # its own run
+        assert census.older_claim(68, "rB", 1001.0, **look) is None  # another domain
+        # the oldest of two claims; one of a reused pid (another start time) counts for nothing
+        other = census.claim_path(67, 1, str(claims))
+        with open(other, "w") as out:
+            json.dump(_claim_of(1, census._start_ticks(1), "r0", 500.0), out)
+        assert census.older_claim(67, "rB", 1001.0, **look)["run_id"] == "rA"  # pid 1: no participant
+        with open(other, "w") as out:
+            json.dump(_claim_of(os.getpid(), -1, "r0", 500.0), out)
+        assert census.older_claim(67, "rB", 1001.0, **look)["run_id"] == "rA"
+        with open(other, "w") as out:
+            json.dump(_claim_of(os.getpid(), census._start_ticks(os.getpid()), "r0", 500.0), out)
+        assert census.older_claim(67, "rB", 1001.0, **look)["run_id"] == "r0"
+        # a claim of a process that has died
+        dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+        with open(other, "w") as out:
+            json.dump(_claim_of(int(dead.stdout), 0, "r0", 500.0), out)
+        assert census.older_claim(67, "rB", 1001.0, **look)["run_id"] == "rA"
+    census.remove_claim(path)
+    assert not os.path.exists(path)
+    census.remove_claim(path)  # (gone already: nothing)
+    census.remove_claim(None)
+    # a directory that cannot be written: no claim, no error (discovery alone then, as before)
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    assert census.write_claim(67, {"run_id": "rA"}, str(blocked / "claims")) is None
+    assert census.older_claim(67, "rB", 1001.0, claims_dir=str(blocked / "claims"), shm_dir=str(shm)) is None

@@ -297,16 +297,28 @@ def remove_stale_shm(candidates: set[str], exclude=(), wait_s: float = 0.0, olde
 
 
 def other_run(
-    domain_id: int, own_run_id: str, wait_s: float = 0.6, stop=None, moot=None, seen: set[str] | None = None
+    domain_id: int,
+    own_run_id: str,
+    wait_s: float = 0.6,
+    stop=None,
+    moot=None,
+    seen: set[str] | None = None,
+    claimed=None,
 ) -> dict | None:
     """The wiring (key -> value) of another run's conductor on ``domain_id``, if one answers
-    within ``wait_s`` (its wiring is transient-local: a live conductor delivers it to any new
-    reader within tens of milliseconds on this machine); None if the domain is free (or
-    ``stop``, a threading.Event, is set first, or ``moot``, a callable asked every
-    ``CENSUS_EVERY_S``, says that nobody can answer: :class:`DomainWatch`; its participant then
-    goes once the graph is quiet, :func:`_quiet_graph`, within ``wait_s``). ``seen`` gets the Fast
-    DDS files this process maps while its participant lives (its own ports, and what it mapped of
-    the others'): files of the run, which its launcher's clean-up looks at."""
+    within ``wait_s`` (its wiring is transient-local: discovery brings it to a new reader 0.1-4.6 s
+    after it joins, nodes.census.CLAIMS_DIR); None if the domain is free (or ``stop``, a
+    threading.Event, is set first, or ``moot``, a callable asked every ``CENSUS_EVERY_S``, says
+    that nobody can answer: :class:`DomainWatch`; its participant then goes once the graph is
+    quiet, :func:`_quiet_graph`, within ``wait_s``). ``claimed``, asked first and then every
+    ``CENSUS_EVERY_S``: the wiring of an older run that claims the domain on this machine
+    (nodes.census.older_claim), an answer without discovery. ``seen`` gets the Fast DDS files this
+    process maps while its participant lives (its own ports, and what it mapped of the others'):
+    files of the run, which its launcher's clean-up looks at."""
+    if claimed is not None:
+        claim = claimed()
+        if claim is not None:  # no participant to start (nor to wait for)
+            return claim
     import rclpy
     from diagnostic_msgs.msg import DiagnosticStatus
     from rclpy.executors import SingleThreadedExecutor
@@ -340,12 +352,16 @@ def other_run(
         def going_on() -> bool:
             return time.monotonic() < end and not (stop is not None and stop.is_set())
 
-        if moot is not None:
+        if moot is not None or claimed is not None:
             next_look = time.monotonic()
         while not found and going_on():
             if time.monotonic() >= next_look:
                 next_look = time.monotonic() + CENSUS_EVERY_S
-                if moot():
+                claim = claimed() if claimed is not None else None
+                if claim is not None:
+                    found.append(claim)
+                    break
+                if moot is not None and moot():
                     executor.spin_once(timeout_sec=0)  # a wiring DDS has taken already is an answer
                     answer = found[:1]  # (one coming later is a younger run's, which gives way)
                     _quiet_graph(node, executor, going_on)
@@ -450,6 +466,12 @@ class RollCall:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # DDS stays on this machine
         os.environ["ROS_DOMAIN_ID"] = str(domain_id)
         self.watch = DomainWatch(domain_id)
+        began_unix_s = time.time()  # a run whose conductor started before this claims the domain first
+
+        def older_claim():
+            from .nodes.census import older_claim
+
+            return older_claim(domain_id, run_id, began_unix_s)
 
         def ask():
             try:
@@ -460,6 +482,7 @@ class RollCall:
                     self._stop,
                     self.watch.look,
                     self.shm,
+                    older_claim,
                 )
             except Exception as exc:
                 self.error = f"roll call of ROS domain {domain_id} failed: {exc}"

@@ -17,8 +17,10 @@ way, however long discovery takes (up to its own bound).
 
 from __future__ import annotations
 
+import json
 import os
 import re
+import tempfile
 from collections.abc import Callable
 
 SHM_DIR = "/dev/shm"
@@ -117,6 +119,111 @@ def rival_runs(domain: int, pid: int | None = None, shm_dir: str = SHM_DIR) -> s
         return set()
     strangers = set().union(*found.values()) - own if found else set()
     return {p for p in strangers if is_run_process(_cmdline(p))}
+
+
+#: Where each conductor on this machine leaves its run's wiring (key -> value, as it publishes it
+#: on the wiring topic) while its run holds a ROS domain (:func:`write_claim`): another start's
+#: roll call reads it at once (:func:`older_claim`), where Fast DDS discovery brings the published
+#: wiring to a new participant only 0.12-4.56 s later (median 2.6 s: 16 probes against a run
+#: paced at rtf 0.1, 2 cores at load 0.3, 2026-12-24; the reliable late-joiner exchange), so that
+#: a ``tractor-sim launch`` on a busy domain is refused in 0.3 s (docs/how-to/ros.md, isolation).
+#: One file per conductor process, world-writable directory with the sticky bit (every user's
+#: runs share it, each removes only its own).
+CLAIMS_DIR = os.path.join(tempfile.gettempdir(), "tractor_sim_ros_claims")
+
+
+def _start_ticks(pid: int) -> int | None:
+    """The start time of process ``pid`` (``/proc/PID/stat`` field 22, clock ticks since boot):
+    with the pid, it names one process (a pid is reused, never with the same start)."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as fh:
+            stat = fh.read()
+    except OSError:
+        return None
+    fields = stat[stat.rfind(")") + 2 :].split()
+    return int(fields[19]) if len(fields) > 19 else None
+
+
+def claim_path(domain: int, pid: int, claims_dir: str = CLAIMS_DIR) -> str:
+    """The claim file of the conductor process ``pid`` on ``domain``."""
+    return os.path.join(claims_dir, f"domain{domain}_pid{pid}.json")
+
+
+def write_claim(domain: int, wiring: dict, claims_dir: str = CLAIMS_DIR) -> str | None:
+    """Leave this process's run wiring (key -> value) as its claim of ``domain`` (written whole:
+    a reader never sees half of it); its path, or None if it cannot be written (a directory of
+    another user's without the sticky bit's rights, a full disk): then starts on the domain learn
+    of this run through discovery alone, as before the claims, later but as surely."""
+    pid = os.getpid()
+    path = claim_path(domain, pid, claims_dir)
+    try:
+        if not os.path.isdir(claims_dir):
+            os.makedirs(claims_dir, exist_ok=True)
+            try:
+                os.chmod(claims_dir, 0o1777)  # every user's runs; each removes only its own
+            except OSError:
+                pass
+        record = {"domain": domain, "pid": pid, "start_ticks": _start_ticks(pid), "wiring": wiring}
+        with open(path + ".tmp", "w", encoding="utf-8") as fh:
+            json.dump(record, fh)
+        os.replace(path + ".tmp", path)
+    except OSError:
+        return None
+    return path
+
+
+def remove_claim(path: str | None) -> None:
+    """Remove a claim file written by :func:`write_claim` (nothing if it is gone or None)."""
+    if path:
+        try:
+            os.remove(path)
+        except OSError:
+            pass
+
+
+def older_claim(
+    domain: int,
+    own_run_id: str,
+    before_unix_s: float,
+    claims_dir: str = CLAIMS_DIR,
+    shm_dir: str = SHM_DIR,
+    locks_text: str | None = None,
+) -> dict | None:
+    """The wiring of the oldest other run that claims ``domain`` on this machine and whose
+    conductor started before ``before_unix_s`` (the asking start's own beginning, Unix time [s]):
+    a younger run gives way itself, as the conductors decide on each other's wiring. A claim
+    counts only while its process lives (the same pid and start time, :func:`_start_ticks`) and
+    holds a participant on the domain (:func:`domain_participants`): a conductor killed, or one
+    whose run ended and whose participant is gone, claims nothing. None if no run claims it (or
+    the claims cannot be read: then discovery decides, as before)."""
+    prefix = f"domain{domain}_pid"
+    try:
+        names = [n for n in os.listdir(claims_dir) if n.startswith(prefix) and n.endswith(".json")]
+    except OSError:
+        return None
+    live: set[int] | None = None
+    oldest: tuple[float, str, dict] | None = None
+    for name in names:
+        try:
+            with open(os.path.join(claims_dir, name), encoding="utf-8") as fh:
+                claim = json.load(fh)
+            pid, wiring = int(claim["pid"]), dict(claim["wiring"])
+            started = float(wiring.get("started_unix_s", "nan"))
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+        run_id = str(wiring.get("run_id", ""))
+        if run_id == own_run_id or not started < before_unix_s:
+            continue
+        if _start_ticks(pid) != claim.get("start_ticks"):
+            continue  # its process is gone (a killed conductor's file stays: its owner removes it)
+        if live is None:
+            try:
+                live = set().union(*domain_participants(domain, shm_dir, locks_text).values())
+            except OSError:
+                return None
+        if pid in live and (oldest is None or (started, run_id) < oldest[:2]):
+            oldest = (started, run_id, wiring)
+    return None if oldest is None else oldest[2]
 
 
 def _parent(pid: int) -> int:

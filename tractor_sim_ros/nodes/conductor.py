@@ -158,6 +158,7 @@ class Conductor(Actor):
             node, codecs.STATUS_TYPE, codecs.WIRING_TOPIC, codecs.INITIAL_QOS, self._on_wiring, raw=False
         )
         self.others: dict[str, dict] = {}  # the wirings of other runs seen (run id -> key -> value)
+        self.claim_file: str | None = None  # this run's claim of its domain (nodes.census.write_claim)
         # until its t0 a /clock tick is another run's, under way on this domain (refused); during the
         # run one that is not its own is a stranger's (said once): no participant of the package
         # reads /clock, so this reader is the run's look at it
@@ -453,24 +454,38 @@ class Conductor(Actor):
         if "bus0" not in drops(self.name):  # (fault injection: as if the first one were lost)
             self.publish_bus0(self.bus0_bytes)
         self.next_announce = time.monotonic() + ANNOUNCE_REPEAT_S
-        self.wiring_pub.publish(
-            codecs.wiring_message(
-                graph.outputs_of,
-                {p: graph.inputs_of[p] for p in self.participants},
-                self.h,
-                self.n,
-                graph.optional_of,
-                run_id=self.run_id,
-                scenario=cfg.scenario.name,
-                conductor_pid=os.getpid(),
-                host=socket.gethostname(),
-                started_unix_s=repr(self.started_unix_s),
-                params_digest=cfg.params_digest,
-                deadline_policy=cfg.deadline_policy,
-                free_running=",".join(cfg.free_running),
-            )
+        wiring = codecs.wiring_message(
+            graph.outputs_of,
+            {p: graph.inputs_of[p] for p in self.participants},
+            self.h,
+            self.n,
+            graph.optional_of,
+            run_id=self.run_id,
+            scenario=cfg.scenario.name,
+            conductor_pid=os.getpid(),
+            host=socket.gethostname(),
+            started_unix_s=repr(self.started_unix_s),
+            params_digest=cfg.params_digest,
+            deadline_policy=cfg.deadline_policy,
+            free_running=",".join(cfg.free_running),
         )
+        self.wiring_pub.publish(wiring)
+        # the same wiring as this run's claim on this machine: a start on the domain reads it at
+        # once, where discovery brings the published one seconds later (nodes.census.CLAIMS_DIR)
+        domain = os.environ.get("ROS_DOMAIN_ID", "0") or "0"
+        if domain.isdigit():
+            from .census import write_claim
+
+            self.claim_file = write_claim(int(domain), {v.key: v.value for v in wiring.values})
         self.announced = True
+
+    def close(self) -> None:
+        """The run has ended (or was refused): its claim of the domain goes first, before the
+        middleware's teardown (executables._close), so that the next start is not refused."""
+        from .census import remove_claim
+
+        remove_claim(self.claim_file)
+        self.claim_file = None
 
     def _on_foreign_clock(self, data: bytes) -> None:
         """A /clock tick before this run's t0: another run's (or a played bag's) on this domain,

@@ -211,10 +211,17 @@ class DomainWatch:
 class DomainProbe:
     """A conductor's look at its domain while it solves the start (a second or so, which DDS
     discovery spends in its own threads): a /clock tick taken then is another run's, under way,
-    and this run is refused before it announces anything (:meth:`solve`)."""
+    and so is the claim of a run whose conductor started before this probe (on this machine,
+    ``nodes.census.older_claim``, read every CLAIM_LOOK_S without discovery); either refuses this
+    run before it announces anything (:meth:`solve`)."""
+
+    #: [s] how often the claims of the domain are read during the solve (a directory listing)
+    CLAIM_LOOK_S = 0.05
 
     def __init__(self, node, loop, run_id: str):
         self.node, self.loop = node, loop
+        self.run_id = run_id
+        self.began_unix_s = time.time()
         self.clock_t: float | None = None
         self.clock_sub = loop.subscribe(
             node, codecs.CLOCK_TYPE, codecs.CLOCK_TOPIC, codecs.LOCKSTEP_QOS, self._on_clock
@@ -239,12 +246,21 @@ class DomainProbe:
             except BaseException as exc:  # re-raised in the caller's thread
                 out["error"] = exc
 
+        from .census import older_claim
+
+        domain = _domain()
+        next_claim_look = time.monotonic()
         thread = threading.Thread(target=run, name="start-solve", daemon=True)
         thread.start()
         try:
             while True:
                 check_signals()  # SIGINT/SIGTERM: StopRequested, as the loop raises it
                 alive = thread.is_alive()
+                if domain.isdigit() and time.monotonic() >= next_claim_look:
+                    next_claim_look = time.monotonic() + self.CLAIM_LOOK_S
+                    claim = older_claim(int(domain), self.run_id, self.began_unix_s)
+                    if claim is not None:
+                        raise RunRefused(other_run_message(claim, domain))
                 self.loop.spin_once(0.02 if alive else 0.0)
                 if self.clock_t is not None:
                     raise RunRefused(busy_message("this run", self.watch.others, self.clock_t))
