@@ -421,6 +421,7 @@ def test_a_claim_refuses_a_younger_start_while_its_process_holds_a_participant(t
         with open(other, "w") as out:
             json.dump(_claim_of(int(dead.stdout), 0, "r0", 500.0), out)
         assert census.older_claim(67, "rB", 1001.0, **look)["run_id"] == "rA"
+        assert not os.path.exists(other)  # the dead process's claim: swept
     census.remove_claim(path)
     assert not os.path.exists(path)
     census.remove_claim(path)  # (gone already: nothing)

@@ -161,10 +161,9 @@ def test_a_short_launch_on_a_free_domain_does_not_wait_out_the_roll_call():
     assert roll_call.refusal == "" and roll_call.error == ""
     assert took_s < window_s / 2, took_s
     # its conductor's claim of the domain (nodes.census.write_claim) went with its run
-    from tractor_sim_ros.nodes.census import CLAIMS_DIR
+    from tractor_sim_ros.nodes.census import claim_path
 
-    left = [n for n in os.listdir(CLAIMS_DIR) if n.startswith(f"domain{domain}_")] if os.path.isdir(CLAIMS_DIR) else []
-    assert left == [], left
+    assert out.pids and not [p for p in out.pids.values() if os.path.exists(claim_path(domain, p))], out.pids
 
 
 # ----------------------------------------------------------------------------- --domain-id

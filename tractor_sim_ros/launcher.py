@@ -718,6 +718,7 @@ class Launcher:
         self.python = python or sys.executable
         self.run_id = request.run_id  # the plan's, once planned (a new one when the request has none)
         self.roll_call = roll_call
+        self.run_domain: int | None = None  # the ROS domain its nodes run on, once started
         self.run_plan = None
         self.children: list[Child] = []
         self.host: NodeHost | None = None  # the separate layout's (nodes.node_host)
@@ -836,6 +837,18 @@ class Launcher:
             candidates |= {f for f, ident in _shm_identities().items() if self.shm_at_start.get(f) != ident}
         return remove_stale_shm(candidates, exclude={os.getpid()}, wait_s=SHM_RETRY_S, older=self.pids_at_start)
 
+    def _remove_claims(self) -> None:
+        """The claim files of this run's processes (nodes.census.write_claim) once they are gone:
+        a conductor removes its own when its run ends; one killed (a fault, a hung teardown
+        SIGKILLed) cannot."""
+        from .nodes.census import claim_path, remove_claim
+
+        if self.run_domain is None:  # (stopped before its nodes started)
+            return
+        pids = [c.pid for c in self.children] + ([self.host.pid] if self.host is not None else [])
+        for pid in pids:
+            remove_claim(claim_path(self.run_domain, pid))
+
     @staticmethod
     def _proc_state(pid: int) -> str:
         """The process's state letter in /proc/PID/stat (``T``: stopped by a signal, ``t``:
@@ -870,6 +883,7 @@ class Launcher:
             removed = self._cleanup_shm()
             if removed and not self.quiet:
                 self.log(f"removed {len(removed)} stale shared-memory file(s) of stopped nodes")
+            self._remove_claims()
             for s, h in old.items():
                 signal.signal(s, h)
             shutil.rmtree(tmp, ignore_errors=True)
@@ -880,6 +894,7 @@ class Launcher:
         self.shm_at_start = _shm_identities()
         self.pids_at_start = living_pids()
         env = child_environment(os.environ, self.network, self.domain_id)
+        self.run_domain = int(env.get("ROS_DOMAIN_ID") or 0)  # (its nodes' claims: _remove_claims)
         self.launched = time.monotonic()
         commands = self._commands(params)
         if self.request.composed:

@@ -214,8 +214,12 @@ def older_claim(
         run_id = str(wiring.get("run_id", ""))
         if run_id == own_run_id or not started < before_unix_s:
             continue
-        if _start_ticks(pid) != claim.get("start_ticks"):
-            continue  # its process is gone (a killed conductor's file stays: its owner removes it)
+        ticks = _start_ticks(pid)
+        if ticks is None:  # its process is gone (killed): the file goes too, where this user may
+            remove_claim(os.path.join(claims_dir, name))
+            continue
+        if ticks != claim.get("start_ticks"):
+            continue  # its pid is another process's now (which may write its own claim here)
         if live is None:
             try:
                 live = set().union(*domain_participants(domain, shm_dir, locks_text).values())
