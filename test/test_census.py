@@ -396,7 +396,7 @@ def test_a_claim_refuses_a_younger_start_while_its_process_holds_a_participant(t
     path = census.write_claim(67, {"run_id": "rA", "started_unix_s": repr(1000.0)}, str(claims))
     assert path == census.claim_path(67, os.getpid(), str(claims)) and os.path.exists(path)
     record = json.loads(open(path).read())
-    assert record["pid"] == os.getpid() and record["start_ticks"] == census._start_ticks(os.getpid())
+    assert record["pid"] == os.getpid() and record["start_ticks"] == census.process_start_ticks(os.getpid())
     with open(_port_file(shm, ports[0])) as fh:
         look = dict(claims_dir=str(claims), shm_dir=str(shm))
         assert census.older_claim(67, "rB", 999.0, **look) is None  # not yet locked: no participant
@@ -408,13 +408,13 @@ def test_a_claim_refuses_a_younger_start_while_its_process_holds_a_participant(t
         # the oldest of two claims; one of a reused pid (another start time) counts for nothing
         other = census.claim_path(67, 1, str(claims))
         with open(other, "w") as out:
-            json.dump(_claim_of(1, census._start_ticks(1), "r0", 500.0), out)
+            json.dump(_claim_of(1, census.process_start_ticks(1), "r0", 500.0), out)
         assert census.older_claim(67, "rB", 1001.0, **look)["run_id"] == "rA"  # pid 1: no participant
         with open(other, "w") as out:
             json.dump(_claim_of(os.getpid(), -1, "r0", 500.0), out)
         assert census.older_claim(67, "rB", 1001.0, **look)["run_id"] == "rA"
         with open(other, "w") as out:
-            json.dump(_claim_of(os.getpid(), census._start_ticks(os.getpid()), "r0", 500.0), out)
+            json.dump(_claim_of(os.getpid(), census.process_start_ticks(os.getpid()), "r0", 500.0), out)
         assert census.older_claim(67, "rB", 1001.0, **look)["run_id"] == "r0"
         # a claim of a process that has died
         dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
@@ -431,3 +431,36 @@ def test_a_claim_refuses_a_younger_start_while_its_process_holds_a_participant(t
     blocked.write_text("")
     assert census.write_claim(67, {"run_id": "rA"}, str(blocked / "claims")) is None
     assert census.older_claim(67, "rB", 1001.0, claims_dir=str(blocked / "claims"), shm_dir=str(shm)) is None
+
+
+def test_a_node_is_refused_at_start_by_a_claim_only_once_that_run_has_sent_t0(tmp_path, monkeypatch):
+    """nodes.executables.claimed_elsewhere, before a node process imports anything heavy: a
+    conductor is refused by an older run's claim at once (it never joins another run); a node
+    of another role only by the claim of a run whose t0 (``t0_unix_s``, written at t0) came
+    before the node's process began - a run's conductor sends t0 once all its nodes are ready,
+    so such a node is none of them, as the tick it would take tells it - not by a run still
+    starting (which may be its own, waiting for it)."""
+    import time
+
+    from tractor_sim_ros.nodes import executables
+
+    claims, shm = tmp_path / "claims", tmp_path / "shm"
+    shm.mkdir()
+    monkeypatch.setattr(census, "CLAIMS_DIR", str(claims))
+    monkeypatch.setattr(census, "SHM_DIR", str(shm))
+    monkeypatch.setenv("ROS_DOMAIN_ID", "69")
+    started = time.time() - 60.0  # the running run's conductor, a minute ago
+    wiring = {"run_id": "rA", "scenario": "plough_1d", "conductor_pid": str(os.getpid())}
+    wiring["started_unix_s"] = repr(started)
+    path = census.write_claim(69, wiring)
+    now = time.monotonic()
+    with open(_port_file(shm, census.domain_port_range(69)[0])) as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)  # the conductor's participant (as Fast DDS holds it)
+        line = executables.claimed_elsewhere(["conductor"], now)
+        assert line.startswith("another run is on ROS domain 69: run rA of scenario plough_1d"), line
+        assert executables.claimed_elsewhere(["engine"], now) == ""  # rA has not sent t0: it may be engine's run
+        census.write_claim(69, wiring, t0_unix_s=time.time() - 1.0)
+        assert executables.claimed_elsewhere(["engine"], now).startswith("another run is on ROS domain 69: run rA")
+        assert executables.claimed_elsewhere(["engine"], now - 5.0) == ""  # began before that t0
+    census.remove_claim(path)
+    assert executables.claimed_elsewhere(["conductor"], now) == ""

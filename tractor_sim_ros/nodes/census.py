@@ -132,9 +132,10 @@ def rival_runs(domain: int, pid: int | None = None, shm_dir: str = SHM_DIR) -> s
 CLAIMS_DIR = os.path.join(tempfile.gettempdir(), "tractor_sim_ros_claims")
 
 
-def _start_ticks(pid: int) -> int | None:
+def process_start_ticks(pid: int | str = "self") -> int | None:
     """The start time of process ``pid`` (``/proc/PID/stat`` field 22, clock ticks since boot):
-    with the pid, it names one process (a pid is reused, never with the same start)."""
+    with the pid, it names one process (a pid is reused, never with the same start); None where
+    it cannot be read (the process is gone)."""
     try:
         with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as fh:
             stat = fh.read()
@@ -144,17 +145,21 @@ def _start_ticks(pid: int) -> int | None:
     return int(fields[19]) if len(fields) > 19 else None
 
 
-def claim_path(domain: int, pid: int, claims_dir: str = CLAIMS_DIR) -> str:
-    """The claim file of the conductor process ``pid`` on ``domain``."""
+def claim_path(domain: int, pid: int, claims_dir: str | None = None) -> str:
+    """The claim file of the conductor process ``pid`` on ``domain`` (in ``claims_dir``, default
+    :data:`CLAIMS_DIR`)."""
+    claims_dir = CLAIMS_DIR if claims_dir is None else claims_dir
     return os.path.join(claims_dir, f"domain{domain}_pid{pid}.json")
 
 
-def write_claim(domain: int, wiring: dict, claims_dir: str = CLAIMS_DIR) -> str | None:
+def write_claim(domain: int, wiring: dict, claims_dir: str | None = None, t0_unix_s: float | None = None) -> str | None:
     """Leave this process's run wiring (key -> value) as its claim of ``domain`` (written whole:
-    a reader never sees half of it); its path, or None if it cannot be written (a directory of
-    another user's without the sticky bit's rights, a full disk): then starts on the domain learn
-    of this run through discovery alone, as before the claims, later but as surely."""
+    a reader never sees half of it), with ``t0_unix_s`` once its run has sent t0 (written again
+    then); its path, or None if it cannot be written (a directory of another user's without the
+    sticky bit's rights, a full disk): then starts on the domain learn of this run through
+    discovery alone, as before the claims, later but as surely."""
     pid = os.getpid()
+    claims_dir = CLAIMS_DIR if claims_dir is None else claims_dir
     path = claim_path(domain, pid, claims_dir)
     try:
         if not os.path.isdir(claims_dir):
@@ -163,7 +168,9 @@ def write_claim(domain: int, wiring: dict, claims_dir: str = CLAIMS_DIR) -> str 
                 os.chmod(claims_dir, 0o1777)  # every user's runs; each removes only its own
             except OSError:
                 pass
-        record = {"domain": domain, "pid": pid, "start_ticks": _start_ticks(pid), "wiring": wiring}
+        record = {"domain": domain, "pid": pid, "start_ticks": process_start_ticks(pid), "wiring": wiring}
+        if t0_unix_s is not None:
+            record["t0_unix_s"] = repr(t0_unix_s)
         with open(path + ".tmp", "w", encoding="utf-8") as fh:
             json.dump(record, fh)
         os.replace(path + ".tmp", path)
@@ -185,18 +192,23 @@ def older_claim(
     domain: int,
     own_run_id: str,
     before_unix_s: float,
-    claims_dir: str = CLAIMS_DIR,
-    shm_dir: str = SHM_DIR,
+    claims_dir: str | None = None,
+    shm_dir: str | None = None,
     locks_text: str | None = None,
+    ticking: bool = False,
 ) -> dict | None:
     """The wiring of the oldest other run that claims ``domain`` on this machine and whose
     conductor started before ``before_unix_s`` (the asking start's own beginning, Unix time [s]):
-    a younger run gives way itself, as the conductors decide on each other's wiring. A claim
-    counts only while its process lives (the same pid and start time, :func:`_start_ticks`) and
+    a younger run gives way itself, as the conductors decide on each other's wiring. ``ticking``:
+    only a run that sent its t0 before ``before_unix_s`` (``t0_unix_s`` in its claim,
+    :func:`write_claim` at t0) - a node that started after a run's t0 cannot be one of its
+    nodes (its conductor sends t0 once every node is ready), as a tick it takes tells it. A claim
+    counts only while its process lives (the same pid and start time, :func:`process_start_ticks`) and
     holds a participant on the domain (:func:`domain_participants`): a conductor killed, or one
     whose run ended and whose participant is gone, claims nothing. None if no run claims it (or
     the claims cannot be read: then discovery decides, as before)."""
     prefix = f"domain{domain}_pid"
+    claims_dir = CLAIMS_DIR if claims_dir is None else claims_dir
     try:
         names = [n for n in os.listdir(claims_dir) if n.startswith(prefix) and n.endswith(".json")]
     except OSError:
@@ -214,7 +226,9 @@ def older_claim(
         run_id = str(wiring.get("run_id", ""))
         if run_id == own_run_id or not started < before_unix_s:
             continue
-        ticks = _start_ticks(pid)
+        if ticking and not float(claim.get("t0_unix_s", "nan")) < before_unix_s:
+            continue
+        ticks = process_start_ticks(pid)
         if ticks is None:  # its process is gone (killed): the file goes too, where this user may
             remove_claim(os.path.join(claims_dir, name))
             continue
@@ -222,7 +236,8 @@ def older_claim(
             continue  # its pid is another process's now (which may write its own claim here)
         if live is None:
             try:
-                live = set().union(*domain_participants(domain, shm_dir, locks_text).values())
+                found = domain_participants(domain, SHM_DIR if shm_dir is None else shm_dir, locks_text)
+                live = set().union(*found.values())
             except OSError:
                 return None
         if pid in live and (oldest is None or (started, run_id) < oldest[:2]):

@@ -159,6 +159,7 @@ class Conductor(Actor):
         )
         self.others: dict[str, dict] = {}  # the wirings of other runs seen (run id -> key -> value)
         self.claim_file: str | None = None  # this run's claim of its domain (nodes.census.write_claim)
+        self.claim_wiring: dict = {}
         # until its t0 a /clock tick is another run's, under way on this domain (refused); during the
         # run one that is not its own is a stranger's (said once): no participant of the package
         # reads /clock, so this reader is the run's look at it
@@ -476,7 +477,8 @@ class Conductor(Actor):
         if domain.isdigit():
             from .census import write_claim
 
-            self.claim_file = write_claim(int(domain), {v.key: v.value for v in wiring.values})
+            self.claim_wiring = {v.key: v.value for v in wiring.values}
+            self.claim_file = write_claim(int(domain), self.claim_wiring)
         self.announced = True
 
     def close(self) -> None:
@@ -743,6 +745,11 @@ class Conductor(Actor):
         """Tell a watching launcher that t0 is out: from now on a dead node is a run failure that
         the timeout names, before it a start-up failure (file ``t0`` in ``stats_dir``, holding
         the monotonic time of t0, which is system-wide, so the launcher can compute start-up)."""
+        if self.claim_file is not None:  # the claim says t0 is out: a node started from now is a stranger
+            from .census import write_claim
+
+            domain = int(os.environ.get("ROS_DOMAIN_ID", "0") or "0")
+            self.claim_file = write_claim(domain, self.claim_wiring, t0_unix_s=time.time())
         if self.cfg.stats_dir:
             path = os.path.join(self.cfg.stats_dir, T0_FILE)
             with open(path + ".tmp", "w", encoding="utf-8") as fh:

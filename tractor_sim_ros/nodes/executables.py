@@ -111,12 +111,12 @@ def process_start_monotonic(pid: int | str = "self") -> float | None:
     """When process ``pid`` started, on the ``time.monotonic`` clock [s] (Linux: its start time
     in /proc/PID/stat, clock ticks since boot, 10 ms steps, taken back from CLOCK_BOOTTIME);
     None where that cannot be read."""
+    from .census import process_start_ticks
+
+    ticks = process_start_ticks(pid)
     try:
-        with open(f"/proc/{pid}/stat", encoding="utf-8", errors="replace") as fh:
-            stat = fh.read()
-        ticks = int(stat[stat.rfind(")") + 1 :].split()[19])  # field 22, starttime
         since_boot = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
-    except (OSError, ValueError, IndexError, AttributeError):
+    except (TypeError, ValueError, AttributeError):  # (no ticks; no CLOCK_BOOTTIME)
         return None
     return time.monotonic() - since_boot
 
@@ -376,6 +376,9 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
     early = _usage_or_bad_names(names, argv, prog)
     if early is not None:
         return early
+    refusal = claimed_elsewhere(names, marks["process"])
+    if refusal:  # before the start-up's imports and DDS: a second or more of CPU each, on a busy machine
+        return _refused_at_start(prog, names, refusal)
     light_type_support_import()  # before the first message class
     from .loop import install_signal_handlers
 
@@ -470,6 +473,39 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     return code
+
+
+def claimed_elsewhere(names: list[str], process_start: float | None) -> str:
+    """Why the nodes ``names`` of a process started at monotonic ``process_start`` [s] are
+    refused before they start, from the claims of their ROS domain on this machine
+    (``nodes.census.older_claim``): a conductor by any older run's claim (a conductor never
+    joins another run), other nodes by the claim of a run that sent its t0 before this process
+    began (its conductor sends t0 once every one of its nodes is ready: a node started since is
+    none of them, as the tick it would take says). The refusal line naming that run, or ""."""
+    from .census import older_claim
+
+    domain = os.environ.get("ROS_DOMAIN_ID", "0") or "0"
+    if not domain.isdigit():
+        return ""
+    began_unix_s = time.time() - (time.monotonic() - process_start if process_start is not None else 0.0)
+    claim = older_claim(int(domain), "", began_unix_s, ticking="conductor" not in names)
+    if claim is None:
+        return ""
+    from .participant import other_run_message
+
+    return other_run_message(claim, domain)
+
+
+def _refused_at_start(prog: str, names: list[str], message: str) -> int:
+    """The refusal of :func:`claimed_elsewhere`: one line on stderr and through each node's
+    logger as its node would log it (``tractor.<name>``, the console and its log file; no node,
+    no /rosout yet), exit 1."""
+    print(f"{prog}: error: {message}", file=sys.stderr)
+    import rclpy.logging
+
+    for name in names:
+        rclpy.logging.get_logger(f"tractor.{name}").error(message)
+    return EXIT_FAILED
 
 
 def _failed(prog: str, nodes, actors, message: str) -> int:
