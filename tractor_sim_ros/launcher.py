@@ -473,7 +473,18 @@ class RollCall:
 
             return older_claim(domain_id, run_id, began_unix_s)
 
+        # the claims first, here (a file or two, no DDS): a run that holds the domain refuses
+        # this one before its launcher starts a node (Launcher._run)
+        try:
+            claim = older_claim()
+        except Exception:  # (unreadable claims: the thread asks again, then discovery decides)
+            claim = None
+        if claim is not None:
+            self.refusal = other_run_message(claim, str(domain_id))
+
         def ask():
+            if self.refusal:
+                return
             try:
                 wiring = other_run(
                     domain_id,
@@ -889,6 +900,10 @@ class Launcher:
             shutil.rmtree(tmp, ignore_errors=True)
 
     def _run(self, tmp: str) -> LaunchResult:
+        if self.roll_call is not None and self.roll_call.done() and self.roll_call.refusal:
+            # refused by a claim of the domain on this machine before any node was started
+            self.log(f"refused: {self.roll_call.refusal}", logging.ERROR)
+            return LaunchResult(EXIT_FAILED, None, self.roll_call.refusal, {})
         compile_package()  # before any node imports the package
         params = self._params(tmp)
         self.shm_at_start = _shm_identities()
