@@ -499,8 +499,12 @@ def claimed_elsewhere(names: list[str], process_start: float | None) -> str:
 def _refused_at_start(prog: str, names: list[str], message: str) -> int:
     """The refusal of :func:`claimed_elsewhere`: one line on stderr and through each node's
     logger as its node would log it (``tractor.<name>``, the console and its log file; no node,
-    no /rosout yet), exit 1."""
-    print(f"{prog}: error: {message}", file=sys.stderr)
+    no /rosout yet), exit 1. SIGINT and SIGTERM are ignored from here: ``launch`` stops a launch
+    file's other nodes with SIGINT once its conductor has refused, and one taken while this line is
+    written would end it with a KeyboardInterrupt traceback instead (no signal handler yet)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    print(f"{prog}: error: {message}", file=sys.stderr, flush=True)
     import rclpy.logging
 
     for name in names:
