@@ -864,14 +864,10 @@ class Launcher:
     def _proc_state(pid: int) -> str:
         """The process's state letter in /proc/PID/stat (``T``: stopped by a signal, ``t``:
         stopped by a tracer; ``R``, ``S``, ``D``, ``Z``...), "" when it is gone."""
-        try:
-            with open(f"/proc/{pid}/stat", encoding="utf-8", errors="replace") as fh:
-                stat = fh.read()
-        except OSError:
-            return ""
-        # the command name (field 2, in parentheses) may hold spaces and ')': the state follows the last ')'
-        rest = stat[stat.rfind(")") + 1 :].split()
-        return rest[0] if rest else ""
+        from .nodes.census import stat_fields
+
+        fields = stat_fields(pid)  # field 3: the state
+        return fields[0] if fields else ""
 
     @staticmethod
     def _describe(rc: int) -> str:

@@ -132,17 +132,24 @@ def rival_runs(domain: int, pid: int | None = None, shm_dir: str = SHM_DIR) -> s
 CLAIMS_DIR = os.path.join(tempfile.gettempdir(), "tractor_sim_ros_claims")
 
 
-def process_start_ticks(pid: int | str = "self") -> int | None:
-    """The start time of process ``pid`` (``/proc/PID/stat`` field 22, clock ticks since boot):
-    with the pid, it names one process (a pid is reused, never with the same start); None where
-    it cannot be read (the process is gone)."""
+def stat_fields(pid: int | str = "self") -> list[str] | None:
+    """The fields of ``/proc/PID/stat`` from field 3 on (field N at index N - 3: the command name,
+    field 2, is in parentheses and may hold spaces and ')', so they follow its last ')'); None
+    when the process is gone."""
     try:
         with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as fh:
             stat = fh.read()
     except OSError:
         return None
-    fields = stat[stat.rfind(")") + 2 :].split()
-    return int(fields[19]) if len(fields) > 19 else None
+    return stat[stat.rfind(")") + 2 :].split()
+
+
+def process_start_ticks(pid: int | str = "self") -> int | None:
+    """The start time of process ``pid`` (``/proc/PID/stat`` field 22, clock ticks since boot):
+    with the pid, it names one process (a pid is reused, never with the same start); None where
+    it cannot be read (the process is gone)."""
+    fields = stat_fields(pid)
+    return int(fields[22 - 3]) if fields is not None and len(fields) > 22 - 3 else None
 
 
 def claim_path(domain: int, pid: int, claims_dir: str | None = None) -> str:
@@ -221,12 +228,13 @@ def older_claim(
                 claim = json.load(fh)
             pid, wiring = int(claim["pid"]), dict(claim["wiring"])
             started = float(wiring.get("started_unix_s", "nan"))
+            t0 = float(claim.get("t0_unix_s", "nan"))  # (nan: not sent yet)
         except (OSError, ValueError, KeyError, TypeError):
             continue
         run_id = str(wiring.get("run_id", ""))
         if run_id == own_run_id or not started < before_unix_s:
             continue
-        if ticking and not float(claim.get("t0_unix_s", "nan")) < before_unix_s:
+        if ticking and not t0 < before_unix_s:
             continue
         ticks = process_start_ticks(pid)
         if ticks is None:  # its process is gone (killed): the file goes too, where this user may
@@ -246,13 +254,8 @@ def older_claim(
 
 
 def _parent(pid: int) -> int:
-    try:
-        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as fh:
-            stat = fh.read()
-    except OSError:
-        return -1
-    fields = stat[stat.rfind(")") + 2 :].split()
-    return int(fields[1]) if len(fields) > 1 else -1
+    fields = stat_fields(pid)  # field 4: the parent's pid
+    return int(fields[4 - 3]) if fields is not None and len(fields) > 4 - 3 else -1
 
 
 def own_run_processes(pid: int | None = None) -> set[int]:

@@ -159,7 +159,7 @@ class Conductor(Actor):
         )
         self.others: dict[str, dict] = {}  # the wirings of other runs seen (run id -> key -> value)
         self.claim_file: str | None = None  # this run's claim of its domain (nodes.census.write_claim)
-        self.claim_wiring: dict = {}
+        self.claim_domain, self.claim_wiring = 0, {}  # (what it wrote: written again at t0)
         # until its t0 a /clock tick is another run's, under way on this domain (refused); during the
         # run one that is not its own is a stranger's (said once): no participant of the package
         # reads /clock, so this reader is the run's look at it
@@ -477,8 +477,8 @@ class Conductor(Actor):
         if domain.isdigit():
             from .census import write_claim
 
-            self.claim_wiring = {v.key: v.value for v in wiring.values}
-            self.claim_file = write_claim(int(domain), self.claim_wiring)
+            self.claim_domain, self.claim_wiring = int(domain), {v.key: v.value for v in wiring.values}
+            self.claim_file = write_claim(self.claim_domain, self.claim_wiring)
         self.announced = True
 
     def close(self) -> None:
@@ -748,8 +748,7 @@ class Conductor(Actor):
         if self.claim_file is not None:  # the claim says t0 is out: a node started from now is a stranger
             from .census import write_claim
 
-            domain = int(os.environ.get("ROS_DOMAIN_ID", "0") or "0")
-            self.claim_file = write_claim(domain, self.claim_wiring, t0_unix_s=time.time())
+            self.claim_file = write_claim(self.claim_domain, self.claim_wiring, t0_unix_s=time.time())
         if self.cfg.stats_dir:
             path = os.path.join(self.cfg.stats_dir, T0_FILE)
             with open(path + ".tmp", "w", encoding="utf-8") as fh:

@@ -238,12 +238,12 @@ def set_cmdline(args: list[str]) -> bool:
     """Write ``args`` over this process's command line (the memory /proc/self/cmdline reads,
     between ``arg_start`` and ``arg_end`` of /proc/self/stat, fields 48 and 49), the rest filled
     with NULs; nothing where it does not fit or cannot be read. True if written."""
+    from .census import stat_fields
+
+    fields = stat_fields()
     try:
-        with open("/proc/self/stat", encoding="ascii", errors="replace") as fh:
-            stat = fh.read()
-        fields = stat[stat.rfind(")") + 2 :].split()  # fields[0] is field 3
         start, end = int(fields[48 - 3]), int(fields[49 - 3])
-    except (OSError, ValueError, IndexError):
+    except (TypeError, ValueError, IndexError):  # (None: unreadable)
         return False
     data = b"\0".join(os.fsencode(a) for a in args) + b"\0"
     if start <= 0 or end <= start or len(data) > end - start:
