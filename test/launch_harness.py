@@ -376,24 +376,31 @@ def finished_then_hung_in_the_middleware(stderr: str) -> bool:
     return bool(finished) and TEARDOWN_HANG_MARK in stderr[finished.end() :] and "in destroy_node" in stderr
 
 
+#: the exit codes of a node that finished its run and then hung in its participant's deletion:
+#: 1, faulthandler's exit once it has written the stacks (nodes/executables.py, _close), or -9 if
+#: whoever started it SIGKILLed it first
+HUNG_IN_TEARDOWN_CODES = (1, -signal.SIGKILL)
+
+
 def assert_every_node_ended_well(codes: dict, stderr: dict) -> set:
-    """Every node of a launch exited 0, or is the one documented exception: SIGKILLed by the
-    launch after it finished its run and hung in its participant's deletion
-    (:func:`finished_then_hung_in_the_middleware`), for which a warning is issued. Returns the
-    names of those. Otherwise raises AssertionError naming each node that ended otherwise, with
-    its exit code and its whole log (a string message: pytest shortens the repr of a dict of logs
-    to 240 characters, which hid which node it was)."""
+    """Every node of a launch (or of processes started by hand) exited 0, or is the one
+    documented exception: it finished its run and hung in its participant's deletion
+    (:func:`finished_then_hung_in_the_middleware`), then ended with one of
+    HUNG_IN_TEARDOWN_CODES; a warning is issued for each. Returns the names of those. Otherwise
+    raises AssertionError naming each node that ended otherwise, with its exit code and its whole
+    log (a string message: pytest shortens the repr of a dict of logs to 240 characters, which hid
+    which node it was)."""
     import warnings
 
     hung = {
         name
         for name, code in codes.items()
-        if code == -signal.SIGKILL and finished_then_hung_in_the_middleware(stderr.get(name, ""))
+        if code in HUNG_IN_TEARDOWN_CODES and finished_then_hung_in_the_middleware(stderr.get(name, ""))
     }
     for name in sorted(hung):
         warnings.warn(
             f"{name}: finished its run, then its DDS participant's deletion hung (Fast DDS 2.14, "
-            "the stack in its log) and launch SIGKILLed it",
+            f"the stack in its log) and it ended with exit {codes[name]}",
             stacklevel=2,
         )
     bad = sorted(name for name, code in codes.items() if code != 0 and name not in hung)

@@ -1,13 +1,15 @@
 """The node executable's teardown guards (tractor_sim_ros/nodes/executables.py, ``_close``), with
 the middleware's hang made on purpose: a composed run of every node whose first ``destroy_node``
 blocks, once releasing the GIL (the Python watchdog ends the process with the run's code) and
-once holding it (only faulthandler's C thread can act: it writes every thread's stack). The hang
+once holding it (only faulthandler's C thread can act: it writes every thread's stack and ends
+the process with exit 1). The hang
 stands in for Fast DDS 2.14.5's, caught with gdb on 2026-12-22 in a launch of nine processes."""
 
 import os
 import re
 import subprocess
 import sys
+import time
 
 import launch_harness
 import pytest
@@ -83,15 +85,18 @@ def test_a_hang_that_releases_the_gil_ends_with_the_runs_code(tmp_path):
     assert TEARDOWN_HANG_MARK not in p.stderr
 
 
-def test_a_hang_that_holds_the_gil_writes_every_threads_stack(tmp_path):
-    """destroy_node holds the GIL for longer than TEARDOWN_DUMP_S: the stack names destroy_node,
-    after the finished run's line (what the launch-file tests then accept of a SIGKILLed node);
-    once the GIL is free again the process ends with the run's code. The hold ends 1 s after the
-    stack is due (9 s from its start before: the second half wait for nothing), ample for
-    faulthandler's C thread, which needs no GIL, to write it when woken."""
-    p = _run(tmp_path, holds_gil=True, seconds=TEARDOWN_DUMP_S + 1.0)
+def test_a_hang_that_holds_the_gil_writes_every_threads_stack_and_ends_the_process(tmp_path):
+    """destroy_node holds the GIL for a minute, as Fast DDS's set_listener spins in the real hang:
+    faulthandler's C thread, which needs no GIL, writes every thread's stack TEARDOWN_DUMP_S after
+    the guards (naming destroy_node, after the finished run's line: what the launch-file tests
+    accept) and ends the process with exit 1, long before the hold would have ended."""
+    hold_s = 60.0
+    t0 = time.monotonic()
+    p = _run(tmp_path, holds_gil=True, seconds=hold_s)
+    wall_s = time.monotonic() - t0
     held = re.search(r"holding from ([0-9.]+) s after the guards for ([0-9.]+) s", p.stderr)
-    assert held and float(held.group(1)) + float(held.group(2)) > TEARDOWN_DUMP_S, p.stderr  # past the dump
-    assert p.returncode == 0, p.stderr
+    assert held and float(held.group(1)) < TEARDOWN_DUMP_S, p.stderr  # the hold began before the dump was due
+    assert p.returncode == 1, p.stderr
+    assert wall_s < hold_s, wall_s  # ended by the guard, not by the hold's end
     assert TEARDOWN_HANG_MARK in p.stderr and "in destroy_node" in p.stderr, p.stderr
     assert launch_harness.finished_then_hung_in_the_middleware(p.stderr), p.stderr

@@ -10,6 +10,7 @@ import signal
 import subprocess
 import time
 
+import launch_harness
 import pytest
 import yaml
 from conftest import ROOT, installed_env
@@ -144,10 +145,11 @@ def test_installed_nodes_run_a_lockstep(prefix, tmp_path):
     output = {}
     for role, log in zip(ROLES, logs):
         log.seek(0)
-        output[role] = log.read()[-2000:]
+        output[role] = log.read()
         log.close()
-    codes = [p.returncode for p in procs]
-    assert not stuck and codes == [0] * len(procs), (stuck, dict(zip(ROLES, codes)), output)
+    assert not stuck, (stuck, {role: output[role][-2000:] for role in stuck})
+    # exit 0 each, or only the documented teardown hang (as every launch-file test)
+    launch_harness.assert_every_node_ended_well(dict(zip(ROLES, (p.returncode for p in procs))), output)
     res = json.loads((tmp_path / "r.json").read_text())
     assert res["ticks"] == 200 and res["scenario"] == "plough_1d"
     from tractor_sim_ros.cli import main

@@ -217,6 +217,10 @@ def test_a_node_that_ended_otherwise_is_named_with_its_code_and_whole_log():
     with pytest.warns(UserWarning, match="body: finished its run, then its DDS participant's deletion hung"):
         hung = launch_harness.assert_every_node_ended_well({**ok, "body": -signal.SIGKILL}, {"body": stopped + stack})
     assert hung == {"body"}
+    # the node's own end of that hang: faulthandler's exit 1 once the stack is written
+    with pytest.warns(UserWarning, match="body: finished its run, then its DDS participant's deletion hung"):
+        hung = launch_harness.assert_every_node_ended_well({**ok, "body": 1}, {"body": stopped + stack})
+    assert hung == {"body"}
     long_log = "x" * 1000 + " the end of the engine's log"
     with pytest.raises(AssertionError) as failed:
         launch_harness.assert_every_node_ended_well(

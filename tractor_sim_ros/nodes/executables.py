@@ -58,8 +58,10 @@ ACK_LIMIT_S = 1.0  # the last states and statuses reaching their readers, all wr
 #: readers its writers matched are mostly the other run's, which never acknowledge
 REFUSED_ACK_LIMIT_S = 0.2
 TEARDOWN_LIMIT_S = 3.0  # acks + destroying the nodes after the run: more is a middleware hang
-#: When a teardown that holds the GIL is still running, its stack goes to stderr: ``launch`` (and
-#: the test harness) sends SIGINT when the conductor exits, SIGTERM 5 s later, SIGKILL 5 s after that.
+#: When a teardown that holds the GIL is still running, its stack goes to stderr and the process
+#: ends with exit 1 (faulthandler's own thread, which needs no GIL, calls ``_exit(1)``: no thread
+#: that could give the run's code can run). Before ``launch``'s SIGKILL: it sends SIGINT when the
+#: conductor exits, SIGTERM 5 s later, SIGKILL 5 s after that.
 TEARDOWN_DUMP_S = 6.0
 #: The first line of that stack, as faulthandler writes it.
 TEARDOWN_HANG_MARK = f"Timeout ({datetime.timedelta(seconds=TEARDOWN_DUMP_S)})!"
@@ -296,12 +298,16 @@ def _close(actors, nodes, prog: str, code: int, ack_limit_s: float = ACK_LIMIT_S
                 code = max(code, EXIT_FAILED)
     # From here on only the middleware works. Two guards, because the run's outcome is known:
     # * a hang that releases the GIL: the Python watchdog exits with the run's code;
-    # * a hang that holds it (measured 2026-12-22 under load, about once in 30 launches of nine
-    #   processes: the last node's destroy_node -> rmw's destroy_participant waits in Fast DDS
-    #   2.14's DomainParticipant::set_listener for a discovery callback of another thread) cannot
-    #   be ended from Python with a chosen code; faulthandler's own C thread then writes every
-    #   thread's stack to stderr, so the node's log names where it hung before launch's SIGKILL.
-    faulthandler.dump_traceback_later(TEARDOWN_DUMP_S, exit=False)
+    # * a hang that holds it cannot be ended from Python with a chosen code: faulthandler's own C
+    #   thread writes every thread's stack to stderr, so the node's log names where it hung, and
+    #   ends the process (exit 1). Measured under load about once in 30 launches of nine
+    #   processes: the last node's destroy_node -> rmw's destroy_participant -> Fast DDS 2.14.5's
+    #   DomainParticipant::set_listener(nullptr), which busy-waits, holding the participant's
+    #   mutex, for a discovery callback of another thread that waits for that mutex (gdb of a
+    #   hung node: the main thread at 100 % of a core for the 90 s it was given; the callback, a
+    #   remote writer's removal, blocked in onWriterDiscovery). Without the exit it spins until
+    #   SIGKILLed, for ever under `ros2 run`.
+    faulthandler.dump_traceback_later(TEARDOWN_DUMP_S, exit=True)
     watchdog = threading.Timer(TEARDOWN_LIMIT_S, _exit_after_hung_teardown, (prog, code))
     watchdog.daemon = True
     watchdog.start()
