@@ -434,15 +434,13 @@ def test_a_claim_refuses_a_younger_start_while_its_process_holds_a_participant(t
 
 
 def test_a_node_is_refused_at_start_by_a_claim_only_once_that_run_has_sent_t0(tmp_path, monkeypatch):
-    """nodes.executables.claimed_elsewhere, before a node process imports anything heavy: a
+    """nodes.census.claimed_elsewhere, before a node process imports anything heavy: a
     conductor is refused by an older run's claim at once (it never joins another run); a node
     of another role only by the claim of a run whose t0 (``t0_unix_s``, written at t0) came
     before the node's process began - a run's conductor sends t0 once all its nodes are ready,
     so such a node is none of them, as the tick it would take tells it - not by a run still
     starting (which may be its own, waiting for it)."""
     import time
-
-    from tractor_sim_ros.nodes import executables
 
     claims, shm = tmp_path / "claims", tmp_path / "shm"
     shm.mkdir()
@@ -456,11 +454,11 @@ def test_a_node_is_refused_at_start_by_a_claim_only_once_that_run_has_sent_t0(tm
     now = time.monotonic()
     with open(_port_file(shm, census.domain_port_range(69)[0])) as fh:
         fcntl.flock(fh, fcntl.LOCK_EX)  # the conductor's participant (as Fast DDS holds it)
-        line = executables.claimed_elsewhere(["conductor"], now)
+        line = census.claimed_elsewhere(["conductor"], now)
         assert line.startswith("another run is on ROS domain 69: run rA of scenario plough_1d"), line
-        assert executables.claimed_elsewhere(["engine"], now) == ""  # rA has not sent t0: it may be engine's run
+        assert census.claimed_elsewhere(["engine"], now) == ""  # rA has not sent t0: it may be engine's run
         census.write_claim(69, wiring, t0_unix_s=time.time() - 1.0)
-        assert executables.claimed_elsewhere(["engine"], now).startswith("another run is on ROS domain 69: run rA")
-        assert executables.claimed_elsewhere(["engine"], now - 5.0) == ""  # began before that t0
+        assert census.claimed_elsewhere(["engine"], now).startswith("another run is on ROS domain 69: run rA")
+        assert census.claimed_elsewhere(["engine"], now - 5.0) == ""  # began before that t0
     census.remove_claim(path)
-    assert executables.claimed_elsewhere(["conductor"], now) == ""
+    assert census.claimed_elsewhere(["conductor"], now) == ""

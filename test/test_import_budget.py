@@ -59,6 +59,20 @@ def test_the_cli_loads_no_solver_plotting_3d_engine_compiler_or_ros():
     assert heavy(mods, NEVER + ("scipy", "rclpy") + COMPILED) == []
 
 
+def test_the_node_executables_entry_point_loads_only_the_standard_library_and_the_census():
+    """``tractor_sim_node`` (nodes.entry) reads the claims of its domain before any import of the
+    start-up: of this package only the package, ``nodes`` and ``nodes.census``; no numpy, no rclpy."""
+    mods = loaded("import tractor_sim_ros.nodes.entry")
+    ours = sorted(m for m in mods if m == "tractor_sim_ros" or m.startswith("tractor_sim_ros."))
+    assert ours == [
+        "tractor_sim_ros",
+        "tractor_sim_ros.nodes",
+        "tractor_sim_ros.nodes.census",
+        "tractor_sim_ros.nodes.entry",
+    ]
+    assert heavy(mods, ("numpy", "rclpy", "yaml", "scipy") + NEVER) == []
+
+
 @pytest.mark.parametrize(
     "modules",
     [

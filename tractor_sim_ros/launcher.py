@@ -457,7 +457,7 @@ class RollCall:
     def __init__(self, domain_id: int, run_id: str, wait_s: float | None = None):
         import threading
 
-        from .nodes.conductor import other_run_message
+        from .nodes.census import other_run_message
 
         self.refusal = ""
         self.error = ""
@@ -1233,7 +1233,7 @@ class Launcher:
         t0 = results.pop("t0_monotonic_s", None)
         if t0 is not None:
             results["startup_s"] = t0 - self.launched  # the nodes' start -> first tick
-            from .nodes.executables import process_start_monotonic
+            from .nodes.census import process_start_monotonic
 
             started = process_start_monotonic()
             if started is not None:  # the command's start (the interpreter's) -> first tick

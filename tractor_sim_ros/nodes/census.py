@@ -21,6 +21,7 @@ import json
 import os
 import re
 import tempfile
+import time
 from collections.abc import Callable
 
 SHM_DIR = "/dev/shm"
@@ -251,6 +252,53 @@ def older_claim(
         if pid in live and (oldest is None or (started, run_id) < oldest[:2]):
             oldest = (started, run_id, wiring)
     return None if oldest is None else oldest[2]
+
+
+#: The first words of the line that refuses a run on a domain another run holds.
+BUSY_MARK = "another run is on ROS domain"
+
+
+def other_run_message(wiring: dict, domain: str) -> str:
+    """Why a run is refused: the run whose wiring (key -> value) holds the domain, and the way out."""
+    try:
+        started = time.strftime("%H:%M:%S", time.localtime(float(wiring.get("started_unix_s", ""))))
+    except ValueError:
+        started = "earlier"
+    suggestion = (int(domain) + 1) % 233 if str(domain).isdigit() else 1
+    return (
+        f"{BUSY_MARK} {domain}: run {wiring.get('run_id') or '(no id)'} of scenario "
+        f"{wiring.get('scenario', '?')} (conductor pid {wiring.get('conductor_pid', '?')} on "
+        f"{wiring.get('host', '?')}, started {started}); give this run a domain of its own: tractor-sim launch "
+        f"--domain-id {suggestion} (or ROS_DOMAIN_ID={suggestion})"
+    )
+
+
+def process_start_monotonic(pid: int | str = "self") -> float | None:
+    """When process ``pid`` started, on the ``time.monotonic`` clock [s] (Linux: its start time
+    in /proc/PID/stat, clock ticks since boot, 10 ms steps, taken back from CLOCK_BOOTTIME);
+    None where that cannot be read."""
+    ticks = process_start_ticks(pid)
+    try:
+        since_boot = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")  # type: ignore[operator]
+    except (TypeError, ValueError, AttributeError):  # (no ticks; no CLOCK_BOOTTIME)
+        return None
+    return time.monotonic() - since_boot
+
+
+def claimed_elsewhere(names: list[str], process_start: float | None) -> str:
+    """Why the nodes ``names`` of a process started at monotonic ``process_start`` [s] are
+    refused before they start, from the claims of their ROS domain on this machine
+    (:func:`older_claim`): a conductor by any older run's claim (a conductor never joins another
+    run), other nodes by the claim of a run that sent its t0 before this process began (its
+    conductor sends t0 once every one of its nodes is ready: a node started since is none of
+    them, as the tick it would take says). The refusal line naming that run, or "". Read by a
+    node process first thing (nodes.entry), before the imports of its start-up."""
+    domain = os.environ.get("ROS_DOMAIN_ID", "0") or "0"
+    if not domain.isdigit():
+        return ""
+    began_unix_s = time.time() - (time.monotonic() - process_start if process_start is not None else 0.0)
+    claim = older_claim(int(domain), "", began_unix_s, ticking="conductor" not in names)
+    return "" if claim is None else other_run_message(claim, domain)
 
 
 def _parent(pid: int) -> int:

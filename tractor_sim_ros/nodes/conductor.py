@@ -25,17 +25,16 @@ import time
 
 from ..cosim.outputs import problem
 from . import codecs, profile
+from .census import BUSY_MARK, other_run_message
 from .config import T0_FILE, check_rtf_set
 from .launch_plan import new_run_id
 from .loop import Actor, SimClock, raw_publisher
 from .participant import (
-    BUSY_MARK,
     STRANGER_MARK,
     ForeignTick,
     RunFailure,
     RunRefused,
     drops,
-    other_run_message,
     values_in_order,
 )
 from .run_book import RunBook

@@ -23,7 +23,6 @@ import datetime
 import faulthandler
 import json
 import os
-import re
 import signal
 import sys
 import threading
@@ -32,6 +31,7 @@ from dataclasses import dataclass
 from typing import NoReturn
 
 from ..cosim.errors import ComponentError, ConfigError, SimulationError, one_line
+from .census import claimed_elsewhere, process_start_monotonic
 from .config import (
     PARAMETERS,
     check_participants,
@@ -39,6 +39,16 @@ from .config import (
     declare_component_parameters,
     make_node,
     read_config,
+)
+from .entry import (
+    EXIT_BAD_INPUT,
+    EXIT_FAILED,
+    EXIT_OK,
+    ROLE_NAME,
+    command_roles,
+    exit_process,
+    process_label,
+    refused_at_start,
 )
 
 #: Where a node process's start goes, in order (monotonic times in its statistics, the launcher's
@@ -50,9 +60,7 @@ from .config import (
 STARTUP_PHASES = ("process", "imported", "rclpy", "configured", "prepared", "bus", "actors", "t0")
 #: The roles that are not components of a scenario.
 SERVICE_ROLES = ("conductor", "recorder")
-EXECUTABLE = "tractor_sim_node"
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 ACK_LIMIT_S = 1.0  # the last states and statuses reaching their readers, all writers together
 #: a run refused on a busy domain: its status reaches its own nodes at once on loopback, and the
 #: readers its writers matched are mostly the other run's, which never acknowledge
@@ -109,20 +117,6 @@ def _write_stats(
     os.replace(path + ".tmp", path)
 
 
-def process_start_monotonic(pid: int | str = "self") -> float | None:
-    """When process ``pid`` started, on the ``time.monotonic`` clock [s] (Linux: its start time
-    in /proc/PID/stat, clock ticks since boot, 10 ms steps, taken back from CLOCK_BOOTTIME);
-    None where that cannot be read."""
-    from .census import process_start_ticks
-
-    ticks = process_start_ticks(pid)
-    try:
-        since_boot = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
-    except (TypeError, ValueError, AttributeError):  # (no ticks; no CLOCK_BOOTTIME)
-        return None
-    return time.monotonic() - since_boot
-
-
 def _usage_or_bad_names(names: list[str], argv: list[str], prog: str) -> int | None:
     """``--help`` (exit 0) or node names that cannot be (exit 2); None to go on."""
     user_args = argv[1 : argv.index("--ros-args")] if "--ros-args" in argv else argv[1:]
@@ -138,7 +132,7 @@ def _usage_or_bad_names(names: list[str], argv: list[str], prog: str) -> int | N
         )
         return EXIT_OK
     # the service roles, or a component of the scenario (checked once the scenario is read)
-    bad = [n for n in names if not re.match(r"^[a-z][a-z0-9_]*$", n)]
+    bad = [n for n in names if not ROLE_NAME.match(n)]
     if bad or not names:
         print(
             f"{prog}: error: {'unknown node ' + bad[0] if bad else 'no role given'}: name the node "
@@ -378,13 +372,13 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
     """Host the named nodes in this process until the run ends; returns the exit code."""
     argv = list(sys.argv if args is None else args)
     marks = {"process": process_start_monotonic(), "imported": time.monotonic()}  # STARTUP_PHASES
-    prog = "tractor_sim_ros " + "+".join(names)
+    prog = process_label(names)
     early = _usage_or_bad_names(names, argv, prog)
     if early is not None:
         return early
     refusal = claimed_elsewhere(names, marks["process"])
     if refusal:  # before the start-up's imports and DDS: a second or more of CPU each, on a busy machine
-        return _refused_at_start(prog, names, refusal)
+        return refused_at_start(prog, names, refusal)
     light_type_support_import()  # before the first message class
     from .loop import install_signal_handlers
 
@@ -481,43 +475,6 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
     return code
 
 
-def claimed_elsewhere(names: list[str], process_start: float | None) -> str:
-    """Why the nodes ``names`` of a process started at monotonic ``process_start`` [s] are
-    refused before they start, from the claims of their ROS domain on this machine
-    (``nodes.census.older_claim``): a conductor by any older run's claim (a conductor never
-    joins another run), other nodes by the claim of a run that sent its t0 before this process
-    began (its conductor sends t0 once every one of its nodes is ready: a node started since is
-    none of them, as the tick it would take says). The refusal line naming that run, or ""."""
-    from .census import older_claim
-
-    domain = os.environ.get("ROS_DOMAIN_ID", "0") or "0"
-    if not domain.isdigit():
-        return ""
-    began_unix_s = time.time() - (time.monotonic() - process_start if process_start is not None else 0.0)
-    claim = older_claim(int(domain), "", began_unix_s, ticking="conductor" not in names)
-    if claim is None:
-        return ""
-    from .participant import other_run_message
-
-    return other_run_message(claim, domain)
-
-
-def _refused_at_start(prog: str, names: list[str], message: str) -> int:
-    """The refusal of :func:`claimed_elsewhere`: one line on stderr and through each node's
-    logger as its node would log it (``tractor.<name>``, the console and its log file; no node,
-    no /rosout yet), exit 1. SIGINT and SIGTERM are ignored from here: ``launch`` stops a launch
-    file's other nodes with SIGINT once its conductor has refused, and one taken while this line is
-    written would end it with a KeyboardInterrupt traceback instead (no signal handler yet)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    print(f"{prog}: error: {message}", file=sys.stderr, flush=True)
-    import rclpy.logging
-
-    for name in names:
-        rclpy.logging.get_logger(f"tractor.{name}").error(message)
-    return EXIT_FAILED
-
-
 def _failed(prog: str, nodes, actors, message: str) -> int:
     """A run that cannot go on: one line on stderr and /rosout, the error on the status topic."""
     print(f"{prog}: error: {message}", file=sys.stderr)
@@ -552,18 +509,6 @@ def _report(actors, message: str) -> None:
             pass
 
 
-def role_from_remap(argv: list[str]) -> str | None:
-    """The node name a ``--ros-args -r __node:=NAME`` (or ``--remap``) gives, if any."""
-    if "--ros-args" not in argv:
-        return None
-    ros = argv[argv.index("--ros-args") + 1 :]
-    for i, arg in enumerate(ros):
-        rule = ros[i + 1] if arg in ("-r", "--remap") and i + 1 < len(ros) else ""
-        if rule.startswith("__node:=") or rule.startswith("__name:="):
-            return rule.split(":=", 1)[1]
-    return None
-
-
 def main(args: list[str] | None = None) -> NoReturn:
     """``tractor_sim_node [ROLE ...] [--ros-args ...]``: the roles given, or the one the
     ``__node`` remap names. The executable's entry point: it ends the process (see
@@ -571,34 +516,15 @@ def main(args: list[str] | None = None) -> NoReturn:
     exit_process(run(args))
 
 
-def exit_process(code: int) -> NoReturn:
-    """End the node process with the run's exit code once its teardown is done (bags closed,
-    nodes destroyed, the context shut down), without the interpreter's finalization: Fast DDS's
-    static destructors can hang at process exit (eProsima/Fast-DDS#1921, ros2/rmw_fastrtps#761),
-    with SIGINT and SIGTERM ignored by then, so a node that had finished its run was SIGKILLed by
-    `launch` after its grace periods (exit -9; seen once in a whole suite)."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-
-
 def run(args: list[str] | None = None) -> int:
     """The node(s) of ``tractor_sim_node``'s command line, run to the end; the exit code."""
     argv = list(sys.argv if args is None else args)
+    names, options, error = command_roles(argv)
+    if error:
+        print(error, file=sys.stderr)
+        return EXIT_BAD_INPUT
     end = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
-    names = [a for a in argv[1:end] if not a.startswith("-")]
-    rest = [a for a in argv[1:end] if a.startswith("-")]
-    remapped = role_from_remap(argv)
-    if remapped is not None:
-        if names and names != [remapped]:
-            print(
-                f"{EXECUTABLE}: error: the roles {' '.join(names)} and -r __node:={remapped} disagree: a __node "
-                "remap renames every node of the process; give the roles as arguments to host several",
-                file=sys.stderr,
-            )
-            return EXIT_BAD_INPUT
-        names = [remapped]
-    return run_nodes(names, [argv[0]] + rest + argv[end:])
+    return run_nodes(names, [argv[0]] + options + argv[end:])
 
 
 if __name__ == "__main__":

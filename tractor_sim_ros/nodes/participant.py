@@ -27,6 +27,7 @@ import time
 from ..cosim.errors import ComponentError, SimulationError
 from ..cosim.outputs import output_error, own_guard
 from . import codecs, profile
+from .census import BUSY_MARK, other_run_message
 from .kernel_step import CheckedOutputs
 from .loop import Actor, SimClock, check_signals, raw_publisher
 
@@ -110,28 +111,12 @@ DIGEST_GRACE_S = 1.5
 #: A node that took another run's tick does nothing more and says so once that run's wiring has
 #: come (it names the run), at most this much later.
 WIRING_WAIT_S = 0.5
-BUSY_MARK = "another run is on ROS domain"
 #: The warning of a run under way that sees a stranger (another run's tick or wiring) on its domain.
 STRANGER_MARK = "a stranger appeared on ROS domain"
 
 
 def _domain() -> str:
     return os.environ.get("ROS_DOMAIN_ID", "0") or "0"
-
-
-def other_run_message(wiring: dict, domain: str) -> str:
-    """Why a run is refused: the run whose wiring (key -> value) holds the domain, and the way out."""
-    try:
-        started = time.strftime("%H:%M:%S", time.localtime(float(wiring.get("started_unix_s", ""))))
-    except ValueError:
-        started = "earlier"
-    suggestion = (int(domain) + 1) % 233 if str(domain).isdigit() else 1
-    return (
-        f"{BUSY_MARK} {domain}: run {wiring.get('run_id') or '(no id)'} of scenario "
-        f"{wiring.get('scenario', '?')} (conductor pid {wiring.get('conductor_pid', '?')} on "
-        f"{wiring.get('host', '?')}, started {started}); give this run a domain of its own: tractor-sim launch "
-        f"--domain-id {suggestion} (or ROS_DOMAIN_ID={suggestion})"
-    )
 
 
 def busy_message(who: str, others: dict, clock_t: float | None) -> str:
