@@ -5,7 +5,8 @@
 Waits until simulated time AT_S (from /clock), then asks /tractor/conductor to set `scenario`
 (read once: refused), `rtf` to -1 (refused: out of range) and `rtf` to NEW_RTF, and
 /tractor/engine to set `engine.rated_speed_rpm` (read once: refused); records every /clock tick
-with its wall time. Prints one JSON line once the run's status says done."""
+with its wall time, and the simulated time at which it asks for the new rtf. Prints one JSON
+line once the run's status says done."""
 
 import json
 import sys
@@ -63,6 +64,10 @@ def main() -> int:
         "ballast": call(engine, "engine.rated_speed_rpm", 2000.0),
     }
     out["changed_at_wall"] = time.monotonic()
+    # the run's simulated time when the rtf request goes out (the newest /clock tick taken): the
+    # three requests before it take their round trips after AT_S (0.24 s on one busy core)
+    rclpy.spin_once(node, timeout_sec=0.0)
+    out["rtf_asked_t_s"] = ticks[-1][1]
     out["rtf"] = call(conductor, "rtf", new_rtf)
     while not done and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.01)

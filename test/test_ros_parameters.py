@@ -132,7 +132,11 @@ def test_ros2_param_set_refuses_read_once_parameters_and_rtf_changes_live(tmp_pa
     assert 1.5 < after <= 3.15, (before, after)
     if after < 2.85:
         assert res["tick_lateness_max_s"] > 0.1, (after, res["tick_lateness_max_s"])
-    assert [c["rtf"] for c in res["rtf_changes"]] == [3.0] and 4.0 <= res["rtf_changes"][0]["t_s"] <= 4.2
+    # taken at once: within 0.2 s of simulated time (20 ticks) of the request, which goes out
+    # after the setter's three refused requests (their round trips: 0.24 s on one busy core)
+    asked = out["rtf_asked_t_s"]
+    assert [c["rtf"] for c in res["rtf_changes"]] == [3.0] and 4.0 <= asked, (asked, res["rtf_changes"])
+    assert asked <= res["rtf_changes"][0]["t_s"] <= asked + 0.2, (asked, res["rtf_changes"])
     print(f"measured RTF before {before:.3f}, after {after:.3f}")
 
 
@@ -143,7 +147,9 @@ def test_rtf_set_to_0_live_runs_the_rest_unpaced_and_the_run_ends_well(tmp_path)
     wall_s, out, res = _paced_run_with_a_live_rtf(tmp_path, at_s=1.0, rtf=0.0, duration_s=60)
     assert out["rtf"]["successful"] is True
     assert res["status"] == "ok" and res["ticks"] == 6000
-    assert [c["rtf"] for c in res["rtf_changes"]] == [0.0] and 1.0 <= res["rtf_changes"][0]["t_s"] <= 1.2
+    asked = out["rtf_asked_t_s"]  # (as above: within 0.2 s of the request)
+    assert [c["rtf"] for c in res["rtf_changes"]] == [0.0] and 1.0 <= asked, (asked, res["rtf_changes"])
+    assert asked <= res["rtf_changes"][0]["t_s"] <= asked + 0.2, (asked, res["rtf_changes"])
     assert res["pacing_error_end_s"] == 0.0 and res["pacing_error_max_s"] >= 0.0
     assert wall_s < 50.0  # 59 s of the 60 unpaced: far from the 60 s of wall a paced run takes
 
