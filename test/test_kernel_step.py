@@ -74,3 +74,19 @@ def test_a_step_the_kernel_hands_back_stops_with_the_plain_steps_line(peak_pull_
     assert all(_same(float(plain[-1][s]), float(compiled[-1][s])) for s in plain[-1])
     body = next(c for c in components if c.name == "body")
     assert "step" not in vars(body)  # handed back: the body steps in Python from then on
+
+
+def test_the_shortest_compiled_run_is_read_from_the_environment():
+    """nodes.kernel_step.kernel_min_ticks: KERNEL_MIN_TICKS unless TRACTOR_SIM_KERNEL_MIN_TICKS
+    gives a whole number of ticks (0: every run); anything else is refused naming the variable."""
+    from tractor_sim_ros.cosim.errors import ConfigError
+    from tractor_sim_ros.nodes.kernel_step import KERNEL_MIN_TICKS, kernel_min_ticks
+
+    assert kernel_min_ticks({}) == KERNEL_MIN_TICKS == 5000
+    assert kernel_min_ticks({"TRACTOR_SIM_KERNEL_MIN_TICKS": "0"}) == 0
+    assert kernel_min_ticks({"TRACTOR_SIM_KERNEL_MIN_TICKS": "12000"}) == 12000
+    for bad in ("-1", "1e4", "many"):
+        with pytest.raises(
+            ConfigError, match=f"TRACTOR_SIM_KERNEL_MIN_TICKS: expected a whole number of ticks >= 0, got '{bad}'"
+        ):
+            kernel_min_ticks({"TRACTOR_SIM_KERNEL_MIN_TICKS": bad})

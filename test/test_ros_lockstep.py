@@ -262,6 +262,11 @@ def _compare(csv_bytes: bytes, ref_bytes: bytes) -> None:
     pytest.fail(f"time histories differ (worst relative difference {worst[0]:.3g} in {worst[1]})")
 
 
+#: a composed launch whose components step through their kernels whatever its length
+#: (nodes/kernel_step.py KERNEL_MIN_TICKS)
+COMPILED_ENV = {"TRACTOR_SIM_KERNEL_MIN_TICKS": "0"}
+
+
 def _composed_short(d, env):
     """``launch --duration SHORT --json --timeseries --composed`` from ``env``, in a Procs of its
     own whose shared-memory watch stops when the launch has ended (so that a later test's files
@@ -285,15 +290,19 @@ def _composed_short(d, env):
 def composed_run(tmp_path_factory):
     """The composed run of SHORT as every test launches it, once in the module: the composed case
     of test_launch_equals_run_to_the_last_bit and the first of test_repeated_runs_are_identical
-    (a launch's start-up is most of its wall time; each test launched its own before)."""
-    yield from _composed_short(tmp_path_factory.mktemp("composed"), _env())
+    (a launch's start-up is most of its wall time; each test launched its own before). Its
+    components step through their compiled kernels although SHORT is below KERNEL_MIN_TICKS, so
+    that the kernels' bits through a launch are what is compared (test_kernel_step: in process)."""
+    yield from _composed_short(tmp_path_factory.mktemp("composed"), dict(_env(), **COMPILED_ENV))
 
 
 @pytest.fixture(scope="module")
 def composed_run_again(tmp_path_factory):
     """The same launch again, from an environment without ROS_AUTOMATIC_DISCOVERY_RANGE: the second
     of test_repeated_runs_are_identical (the launcher sets the variable for its children, so the
-    run is the same) and the run of test_launcher_sets_discovery_range_for_its_children."""
+    run is the same) and the run of test_launcher_sets_discovery_range_for_its_children. As a
+    user's run of SHORT (2,000 ticks, below KERNEL_MIN_TICKS) its components step in Python, so the
+    two runs compared are the two stepping paths of a composed process."""
     env = _env()
     env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
     yield from _composed_short(tmp_path_factory.mktemp("composed_again"), env)
@@ -346,10 +355,18 @@ def test_launch_equals_run_to_the_last_bit(mode, request, reference, tmp_path):
 
 # ----------------------------------------------------------------------------- (2) repeatable
 def test_repeated_runs_are_identical(composed_run, composed_run_again):
-    """The same composed run launched twice (the module's shared launches of SHORT)."""
+    """The same composed run launched twice (the module's shared launches of SHORT), once through
+    the compiled kernels and once, as a run this short steps by default, in Python: the same bytes."""
+    from tractor_sim_ros.nodes.kernel_step import KERNEL_MIN_TICKS
+
     for run in (composed_run, composed_run_again):
         assert run["rc"] == 0, run["err"]
     assert composed_run["csv"].read_bytes() == composed_run_again["csv"].read_bytes()
+    compiled = json.loads(composed_run["json"].read_text())["compiled_steps"]
+    plain = json.loads(composed_run_again["json"].read_text())["compiled_steps"]
+    assert json.loads(composed_run["json"].read_text())["ticks"] < KERNEL_MIN_TICKS
+    assert [sorted(v) for v in compiled.values()] == [["body", "cvt", "engine", "load", "tcu", "tyre_soil"]], compiled
+    assert list(plain.values()) == [[]], plain
 
 
 def test_lost_state_message_is_recovered(procs, reference, tmp_path):

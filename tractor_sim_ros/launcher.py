@@ -1216,13 +1216,15 @@ class Launcher:
         results = self._read_results(tmp)
         if results is None:
             return LaunchResult(EXIT_FAILED, None, "the conductor wrote no results", pids)
-        cpu, env_seen, per_process, profiles, phases = 0.0, {}, {}, {}, {}
+        cpu, env_seen, per_process, profiles, phases, compiled = 0.0, {}, {}, {}, {}, {}
         for path in glob.glob(os.path.join(tmp, "stats", "*.json")):
             with open(path, encoding="utf-8") as fh:
                 st = json.load(fh)
             cpu += st["cpu_s"]
             env_seen["+".join(st["nodes"])] = st["env"]
             per_process["+".join(st["nodes"])] = st["cpu_s"]
+            if "compiled_steps" in st:  # a composed process: what stepped through its kernel
+                compiled["+".join(st["nodes"])] = st["compiled_steps"]
             if "profile" in st:  # TRACTOR_SIM_PROFILE_TICKS (nodes.profile): phase sums [s]
                 profiles["+".join(st["nodes"])] = st["profile"]
             if "startup_monotonic_s" in st:  # nodes.executables.STARTUP_PHASES, from the nodes' start
@@ -1243,6 +1245,8 @@ class Launcher:
         results["processes"] = len(self.children)
         results["cpu_s_per_process"] = per_process
         results["child_environment"] = env_seen
+        if compiled:
+            results["compiled_steps"] = compiled
         if profiles:
             results["profile_ticks"] = profiles
         if phases:

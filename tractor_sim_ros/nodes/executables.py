@@ -92,11 +92,20 @@ def _params_source(args: list[str]) -> str:
 
 
 def _write_stats(
-    stats_dir: str, names, cpu_s: float, wall_s: float, ticks: int, prof=None, startup: dict | None = None
+    stats_dir: str,
+    names,
+    cpu_s: float,
+    wall_s: float,
+    ticks: int,
+    prof=None,
+    startup: dict | None = None,
+    compiled: list[str] | None = None,
 ) -> None:
     """The process's CPU statistics, with ``prof`` (node or ``loop`` -> phase -> s, nodes.profile)
-    where its ticks went and with ``startup`` (:data:`STARTUP_PHASES` -> monotonic time [s])
-    when it reached each phase of its start, into ``stats_dir``."""
+    where its ticks went, with ``startup`` (:data:`STARTUP_PHASES` -> monotonic time [s])
+    when it reached each phase of its start and, in a process hosting several components, with
+    ``compiled``, the components it stepped through their kernels (nodes.kernel_step), into
+    ``stats_dir``."""
     if not stats_dir:
         return
     data = {
@@ -107,6 +116,8 @@ def _write_stats(
         "ticks": ticks,
         "env": {k: os.environ.get(k) for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")},
     }
+    if compiled is not None:
+        data["compiled_steps"] = list(compiled)
     if prof:
         data["profile"] = prof
     if startup:
@@ -406,10 +417,11 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
         cfgs = _configure(names, loop, source, nodes, argv)
         marks["configured"] = time.monotonic()
         bus0, hosted, heard = _hosted_components(names, nodes, cfgs, loop, marks)
-        if len(hosted) > 1:  # composed: the hosted components step through their kernels
-            from .kernel_step import compile_steps
+        from .kernel_step import compile_steps, kernel_min_ticks
 
-            compile_steps(hosted, bus0)
+        compiled = None if len(hosted) < 2 else []
+        if compiled is not None and cfgs[0].steps >= kernel_min_ticks():
+            compiled = compile_steps(hosted, bus0)  # composed, and long enough: through the kernels
         actors = loop.actors = _actors(names, nodes, cfgs, loop, bus0, hosted)
         marks["actors"] = time.monotonic()
         for actor in actors:  # `ros2 param set /tractor/conductor rtf X` during the run
@@ -441,7 +453,7 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
         if conductor is not None and conductor.t_start:
             marks["t0"] = conductor.t_start
         cpu_s, wall_s = time.process_time() - cpu_from, time.monotonic() - wall0
-        _write_stats(cfgs[0].stats_dir, names, cpu_s, wall_s, ticks, prof, marks)
+        _write_stats(cfgs[0].stats_dir, names, cpu_s, wall_s, ticks, prof, marks, compiled)
     except ConfigError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         code = EXIT_BAD_INPUT

@@ -13,9 +13,10 @@ whose outputs are not all finite goes back to the component's plain ``step()`` f
 t_k, which raises the same error at the same step; from then on the component steps in Python
 (the kernel's state and the component's are one again only at a hand-back).
 
-Only where a process hosts several components (``--composed``): the compiled kernels' machine
-code (cached on disk by the fast path) costs a node process numba's import and load at start,
-and in a process of its own a component's step is a small part of a tick (docs/reference/speed.md).
+Only where a process hosts several components (``--composed``), and only for a run long enough
+to pay back (:data:`KERNEL_MIN_TICKS`): the compiled kernels' machine code (cached on disk by the
+fast path) costs a node process numba's import and load at start, and in a process of its own a
+component's step is a small part of a tick (docs/reference/speed.md).
 ``TRACTOR_SIM_FAST_PATH=0`` leaves every step in Python.
 """
 
@@ -23,9 +24,34 @@ from __future__ import annotations
 
 import logging
 import operator
+import os
 from typing import Any
 
 LOG = logging.getLogger(__name__)
+
+#: The shortest run [ticks] whose composed process steps its components through their kernels.
+#: Loading them (numba's import and the cached machine code) costs the process about 0.5 s of CPU
+#: at start, and a kernel step saves about 60 us a tick over the six plain steps of plough_1d:
+#: composed launches with the fast path on against off (TRACTOR_SIM_FAST_PATH), 3 s of the cycle
+#: 3.1-3.5 against 2.6-2.9 s of CPU, 60 s 4.62-4.67 against 4.48-4.52 s (two or three each), so it
+#: pays back after about 8,000 ticks. A shorter run steps in Python, which gives the same bits
+#: (test_kernel_step); 5,000 keeps every run of a minute or more at plough_1d's 10 ms (the lockstep
+#: benchmarks' 60 s) compiled. ``TRACTOR_SIM_KERNEL_MIN_TICKS`` sets it (0: every run).
+KERNEL_MIN_TICKS = 5000
+KERNEL_MIN_TICKS_ENV = "TRACTOR_SIM_KERNEL_MIN_TICKS"
+
+
+def kernel_min_ticks(environ: Any = os.environ) -> int:
+    """:data:`KERNEL_MIN_TICKS`, or the whole number of ticks >= 0 that ``TRACTOR_SIM_KERNEL_MIN_TICKS``
+    gives (a ConfigError naming the variable and its value otherwise)."""
+    text = environ.get(KERNEL_MIN_TICKS_ENV, "")
+    if text == "":
+        return KERNEL_MIN_TICKS
+    if not text.strip().isdigit():
+        from ..cosim.errors import ConfigError
+
+        raise ConfigError(f"{KERNEL_MIN_TICKS_ENV}: expected a whole number of ticks >= 0, got {text!r}")
+    return int(text)
 
 
 class CheckedOutputs(dict):
