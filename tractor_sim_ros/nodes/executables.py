@@ -307,11 +307,10 @@ def _close(actors, nodes, prog: str, code: int, ack_limit_s: float = ACK_LIMIT_S
     #   thread writes every thread's stack to stderr, so the node's log names where it hung, and
     #   ends the process (exit 1). Measured under load about once in 30 launches of nine
     #   processes: the last node's destroy_node -> rmw's destroy_participant -> Fast DDS 2.14.5's
-    #   DomainParticipant::set_listener(nullptr), which busy-waits, holding the participant's
-    #   mutex, for a discovery callback of another thread that waits for that mutex (gdb of a
-    #   hung node: the main thread at 100 % of a core for the 90 s it was given; the callback, a
-    #   remote writer's removal, blocked in onWriterDiscovery). Without the exit it spins until
-    #   SIGKILLed, for ever under `ros2 run`.
+    #   DomainParticipant::set_listener(nullptr), which busy-waits for a discovery callback of
+    #   another thread to end, and that callback (a remote writer's removal) waits for a mutex in
+    #   onWriterDiscovery (gdb of a hung node: the main thread at 100 % of a core for the 90 s it
+    #   was given). Without the exit it spins until SIGKILLed, for ever under `ros2 run`.
     faulthandler.dump_traceback_later(TEARDOWN_DUMP_S, exit=True)
     watchdog = threading.Timer(TEARDOWN_LIMIT_S, _exit_after_hung_teardown, (prog, code))
     watchdog.daemon = True
