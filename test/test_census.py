@@ -342,6 +342,39 @@ def test_the_roll_call_is_moot_once_settled_if_nobody_else_was_ever_on_the_domai
     assert not unreadable.look() and unreadable.strangers[0].startswith("no census")
 
 
+def test_the_roll_call_without_a_participant_of_its_own_takes_its_nodes_ports_as_proof(tmp_path):
+    """launcher.DomainWatch when the launcher has no participant (the roll call asks DDS only once
+    the census shows a stranger: RollCall._census_only): the census reads the transport in use if
+    a look saw a port of one of the run's node processes (here a process of its own holding one),
+    and stays proof after that node has ended (a run shorter than the window: it is settled only
+    once its nodes are gone); a run whose nodes' ports were never seen keeps its full window."""
+    from tractor_sim_ros.launcher import DomainWatch
+
+    local = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    ports = census.domain_port_range(67)
+    texts = [UDP_HEADER]
+    node = _holder(_port_file(tmp_path, ports[0]), "-m", "tractor_sim_ros.nodes.executables", "engine")
+    try:
+        w = DomainWatch(67, environ=local, shm_dir=str(tmp_path), udp_texts=texts)
+        assert not w.look() and w.strangers  # before the launcher knows its node: a stranger
+        w = DomainWatch(67, environ=local, shm_dir=str(tmp_path), udp_texts=texts)
+        w.own_processes([node.pid])
+        assert not w.look() and w.own_port_seen and w.strangers == []  # its node's port: not settled yet
+    finally:
+        node.kill()
+        node.wait()
+    t = time.monotonic()  # the kernel drops the node's lock
+    while census.domain_participants(67, str(tmp_path)) and time.monotonic() - t < 5:
+        time.sleep(0.05)
+    assert census.domain_participants(67, str(tmp_path)) == {}
+    w.settle()
+    assert w.look() and w.moot  # settled, nobody else ever seen, its node's port seen once
+    never = DomainWatch(67, environ=local, shm_dir=str(tmp_path), udp_texts=texts)
+    never.own_processes([node.pid])
+    never.settle()
+    assert not never.look() and not never.own_port_seen  # no port of its own ever seen: the full window
+
+
 def test_a_node_host_and_its_launcher_are_the_run_of_the_nodes_it_forked(tmp_path):
     """The separate layout's tree (nodes.node_host): this process (the launcher) -> a host with
     the params file on its command line -> two nodes with it. A node's run: itself, the other

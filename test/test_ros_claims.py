@@ -159,6 +159,9 @@ def test_a_short_launch_on_a_free_domain_does_not_wait_out_the_roll_call():
     assert out.results["ticks"] == 10  # 0.1 s of 10 ms ticks (config/scenarios/plough_1d.yaml)
     assert roll_call.watch.moot and roll_call.watch.strangers == [], roll_call.watch.strangers
     assert roll_call.refusal == "" and roll_call.error == ""
+    # nobody but this run was ever on the domain: the roll call asked the census only, with no
+    # DDS participant of its own (launcher.RollCall._census_only)
+    assert not roll_call.asked_dds and roll_call.shm == set()
     assert took_s < window_s / 2, took_s
     # its conductor's claim of the domain (nodes.census.write_claim) went with its run
     from tractor_sim_ros.nodes.census import claim_path

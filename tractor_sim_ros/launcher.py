@@ -396,12 +396,13 @@ class DomainWatch:
     locks and sockets, no discovery), every ``CENSUS_EVERY_S`` from the roll call's start. Its
     question is moot (:meth:`look` true) once this run is settled (:meth:`settle`: its conductor
     sent t0, or ended) if every look since the start showed no participant and no socket on the
-    domain but those of this run's processes (``own``: this process, whose roll call is one, the
-    launcher's node children and its node host's forks), the last look, made after the settling, this process's own
-    port among them, and discovery stays on this machine (``nodes.census.discovery_stays_here``).
-    Anything else keeps the full window: a stranger seen once (a user's node, a run starting or
-    ending), a look that failed, no port of its own (another rmw or transport). Why no run the
-    window would refuse this one for is then missed: docs/how-to/ros.md, the isolation section."""
+    domain but those of this run's processes (``own``: this process, the launcher's node children
+    and its node host's forks), a look made after the settling, a port of one of those processes
+    seen at some look (so the census reads the transport they use: :attr:`own_port_seen`), and
+    discovery stays on this machine (``nodes.census.discovery_stays_here``). Anything else keeps
+    the full window: a stranger seen once (a user's node, a run starting or ending), a look that
+    failed, no port of its own (another rmw or transport). Why no run the window would refuse
+    this one for is then missed: docs/how-to/ros.md, the isolation section."""
 
     def __init__(self, domain_id: int, environ=os.environ, shm_dir: str | None = None, udp_texts=None):
         import threading
@@ -415,6 +416,7 @@ class DomainWatch:
         self.shm_dir = census.SHM_DIR if shm_dir is None else shm_dir
         self.udp_texts = udp_texts  # (None: the kernel's; tests give their own)
         self.strangers: list[str] = []  # what the first look that saw anyone else saw
+        self.own_port_seen = False  # a look saw a port of this run's processes
         self.moot = False  # once a look has found the question moot
         self._settled = threading.Event()
 
@@ -434,15 +436,24 @@ class DomainWatch:
         from .nodes import census
 
         settled = self._settled.is_set()  # before the census: a look after the settling decides
+        own = set(self.own)
         try:
             seen, others = census.strangers_on_domain(
-                self.domain_id, self.own, None, self.shm_dir, self.udp_texts, {self.host} if self.host else None
+                self.domain_id, own, None, self.shm_dir, self.udp_texts, {self.host} if self.host else None
             )
+            if not seen and not self.own_port_seen:  # a port of the run's nodes (or its host's forks)
+                found = census.domain_participants(self.domain_id, self.shm_dir)
+                seen = any(
+                    p in own or (self.host is not None and census.parent_of(p) == self.host)
+                    for pids in found.values()
+                    for p in pids
+                )
         except OSError as exc:
             seen, others = False, [f"no census ({exc})"]
         if others and not self.strangers:
             self.strangers = others
-        self.moot = settled and seen and self.local and not self.strangers
+        self.own_port_seen = self.own_port_seen or seen
+        self.moot = settled and self.own_port_seen and self.local and not self.strangers
         return self.moot
 
 
@@ -461,6 +472,7 @@ class RollCall:
 
         self.refusal = ""
         self.error = ""
+        self.asked_dds = False  # whether its own DDS participant listened (a stranger was seen)
         self._stop = threading.Event()
         self.shm: set[str] = set()  # the Fast DDS files its participant was seen to map (other_run's seen)
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # DDS stays on this machine
@@ -485,16 +497,23 @@ class RollCall:
         def ask():
             if self.refusal:
                 return
+            end = time.monotonic() + (ROLL_CALL_S if wait_s is None else wait_s)
             try:
-                wiring = other_run(
-                    domain_id,
-                    run_id,
-                    ROLL_CALL_S if wait_s is None else wait_s,
-                    self._stop,
-                    self.watch.look,
-                    self.shm,
-                    older_claim,
-                )
+                # the census first: while it shows nobody but this run on the domain, nobody can
+                # answer, and no participant of this process need ask (rclpy and a participant:
+                # ~0.45 s of CPU and 0.4 s of a short launch's wall)
+                wiring = self._census_only(end, older_claim) if self.watch.local else None
+                if wiring is None:  # a stranger seen (or discovery beyond this machine): ask DDS
+                    self.asked_dds = True
+                    wiring = other_run(
+                        domain_id,
+                        run_id,
+                        max(0.0, end - time.monotonic()),
+                        self._stop,
+                        self.watch.look,
+                        self.shm,
+                        older_claim,
+                    )
             except Exception as exc:
                 self.error = f"roll call of ROS domain {domain_id} failed: {exc}"
                 return
@@ -502,6 +521,24 @@ class RollCall:
 
         self.thread = threading.Thread(target=ask, name="roll-call", daemon=True)
         self.thread.start()
+
+    def _census_only(self, end: float, claimed) -> dict | None:
+        """The roll call without DDS, until monotonic ``end`` [s]: every ``CENSUS_EVERY_S`` the
+        claims (``claimed``: an older run's wiring, the answer) and the census (:class:`DomainWatch`).
+        {} once the question is moot, the window is over or the roll call is stopped (nobody
+        answered: as a participant listening alone on the domain would have heard nothing); the
+        claim's wiring; None as soon as a look shows anyone but this run on the domain (then a
+        participant listens for the rest of the window, as before)."""
+        while time.monotonic() < end and not self._stop.is_set():
+            claim = claimed()
+            if claim is not None:
+                return claim
+            if self.watch.look():
+                return {}
+            if self.watch.strangers:
+                return None
+            self._stop.wait(CENSUS_EVERY_S)
+        return {}
 
     def done(self) -> bool:
         return not self.thread.is_alive()

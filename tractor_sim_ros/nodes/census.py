@@ -301,7 +301,8 @@ def claimed_elsewhere(names: list[str], process_start: float | None) -> str:
     return "" if claim is None else other_run_message(claim, domain)
 
 
-def _parent(pid: int) -> int:
+def parent_of(pid: int) -> int:
+    """The parent process id of process ``pid`` (-1 where it cannot be read)."""
     fields = stat_fields(pid)  # field 4: the parent's pid
     return int(fields[4 - 3]) if fields is not None and len(fields) > 4 - 3 else -1
 
@@ -315,19 +316,19 @@ def own_run_processes(pid: int | None = None) -> set[int]:
     and so are the launcher's other children with the file. Any other process is a stranger's,
     however it was started."""
     pid = os.getpid() if pid is None else pid
-    parent = _parent(pid)
+    parent = parent_of(pid)
     own = {pid, parent}
     mine = _params_files(pid)
     if not mine or parent <= 1:
         return own
     parents = {parent}
     if _params_files(parent) & mine:  # a node host: the launcher is its parent
-        launcher = _parent(parent)
+        launcher = parent_of(parent)
         if launcher > 1:
             own.add(launcher)
             parents.add(launcher)
     for entry in os.listdir("/proc"):
-        if entry.isdigit() and int(entry) not in own and _parent(int(entry)) in parents:
+        if entry.isdigit() and int(entry) not in own and parent_of(int(entry)) in parents:
             if _params_files(int(entry)) & mine:
                 own.add(int(entry))
     return own
@@ -440,7 +441,7 @@ def strangers_on_domain(
     pid = os.getpid() if pid is None else pid
     found = domain_participants(domain, shm_dir)
     if own_parents:
-        own = own | {p for pids in found.values() for p in pids if _parent(p) in own_parents}
+        own = own | {p for pids in found.values() for p in pids if parent_of(p) in own_parents}
     seen = any(pid in pids for pids in found.values())
     others = [
         f"pid {', '.join(map(str, sorted(pids - own)))} (port {port})"
@@ -454,7 +455,7 @@ def strangers_on_domain(
     }
     if unknown:  # (only then the file descriptors of this run's processes)
         if own_parents:  # a fork binds its sockets before its port file shows it
-            own = own | {int(e) for e in os.listdir("/proc") if e.isdigit() and _parent(int(e)) in own_parents}
+            own = own | {int(e) for e in os.listdir("/proc") if e.isdigit() and parent_of(int(e)) in own_parents}
         mine = socket_inodes(own | {pid})
         still = bound_udp_ports(read_udp())  # after the descriptors: a socket closed since was own's
         for port, inodes in sorted(unknown.items()):
