@@ -501,7 +501,7 @@ class RollCall:
             try:
                 # the census first: while it shows nobody but this run on the domain, nobody can
                 # answer, and no participant of this process need ask (rclpy and a participant:
-                # ~0.45 s of CPU and 0.4 s of a short launch's wall)
+                # about 0.3 s of a short launch's CPU and wall, docs/how-to/ros.md)
                 wiring = self._census_only(end, older_claim) if self.watch.local else None
                 if wiring is None:  # a stranger seen (or discovery beyond this machine): ask DDS
                     self.asked_dds = True
