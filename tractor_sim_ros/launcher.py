@@ -436,18 +436,16 @@ class DomainWatch:
         from .nodes import census
 
         settled = self._settled.is_set()  # before the census: a look after the settling decides
-        own = set(self.own)
-        try:
+        try:  # seen: a port of this process, its node children or its host's forks
             seen, others = census.strangers_on_domain(
-                self.domain_id, own, None, self.shm_dir, self.udp_texts, {self.host} if self.host else None
+                self.domain_id,
+                set(self.own),
+                None,
+                self.shm_dir,
+                self.udp_texts,
+                {self.host} if self.host else None,
+                seen_by_own=True,
             )
-            if not seen and not self.own_port_seen:  # a port of the run's nodes (or its host's forks)
-                found = census.domain_participants(self.domain_id, self.shm_dir)
-                seen = any(
-                    p in own or (self.host is not None and census.parent_of(p) == self.host)
-                    for pids in found.values()
-                    for p in pids
-                )
         except OSError as exc:
             seen, others = False, [f"no census ({exc})"]
         if others and not self.strangers:

@@ -278,9 +278,11 @@ def process_start_monotonic(pid: int | str = "self") -> float | None:
     in /proc/PID/stat, clock ticks since boot, 10 ms steps, taken back from CLOCK_BOOTTIME);
     None where that cannot be read."""
     ticks = process_start_ticks(pid)
+    if ticks is None:
+        return None
     try:
-        since_boot = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")  # type: ignore[operator]
-    except (TypeError, ValueError, AttributeError):  # (no ticks; no CLOCK_BOOTTIME)
+        since_boot = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
+    except (ValueError, AttributeError):  # (no CLOCK_BOOTTIME)
         return None
     return time.monotonic() - since_boot
 
@@ -423,10 +425,12 @@ def strangers_on_domain(
     shm_dir: str = SHM_DIR,
     udp_texts: list[str] | Callable[[], list[str]] | None = None,
     own_parents: set[int] | None = None,
+    seen_by_own: bool = False,
 ) -> tuple[bool, list[str]]:
     """What this machine shows on ``domain`` beside the processes ``own``: (whether process
     ``pid``, this one by default, holds a port of the domain - its participant is seen, so the
-    census reads the transport it uses -, the others). The others are each live participant of
+    census reads the transport it uses; with ``seen_by_own``, whether any of ``own`` does -, the
+    others). The others are each live participant of
     another process (``"pid P (port N)"``) and each UDP socket bound in the domain's port block
     (:func:`domain_port_block`) that is neither a participant's with a port file (its user unicast
     port N or metatraffic N - 1) nor one of ``own``'s (``"udp port N"``): a participant without a
@@ -442,7 +446,7 @@ def strangers_on_domain(
     found = domain_participants(domain, shm_dir)
     if own_parents:
         own = own | {p for pids in found.values() for p in pids if parent_of(p) in own_parents}
-    seen = any(pid in pids for pids in found.values())
+    seen = any((pids & own if seen_by_own else pid in pids) for pids in found.values())
     others = [
         f"pid {', '.join(map(str, sorted(pids - own)))} (port {port})"
         for port, pids in sorted(found.items())
