@@ -12,7 +12,7 @@ mujoco, numba, rclpy and dask are dependencies (``pip install .[ros,test]``): a 
 session at once with what to install, never a silent skip.
 """
 
-import importlib
+import importlib.util
 import os
 import sys
 
@@ -97,12 +97,12 @@ REQUIRED = {
 
 def pytest_configure(config):
     # the markers (ros, check) are registered in pyproject.toml's [tool.pytest.ini_options]
-    missing = []
-    for module, package in REQUIRED.items():
-        try:
-            importlib.import_module(module)
-        except ImportError as exc:
-            missing.append(f"{module} ({package}): {exc}")
+    # found, not imported: importing all four cost each worker (and the controller) about 1.5 s of
+    # CPU at start, for modules most of its tests never use (distributed alone 0.7 s); a module that
+    # is found but fails to import fails the first test that imports it, with its own error
+    missing = [
+        f"{module} ({package})" for module, package in REQUIRED.items() if importlib.util.find_spec(module) is None
+    ]
     if missing:
         pytest.exit("missing test dependencies - install them (`make test` does): " + "; ".join(missing), returncode=4)
     if not _worker:
