@@ -6,9 +6,9 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY      = $(VENV)/bin/python
 STAMP   = $(VENV)/.installed
-# pytest-xdist workers: two per usable core (taskset -c 0: 2): the two ROS chains, the others at a
-# low priority on the CPU the ROS tests' real-time waits leave idle (test/conftest.py ROS_CHAINS)
-TEST_WORKERS ?= $(shell $(PYTHON) -c 'import os; print(2 * (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)))')
+# pytest-xdist workers: one per usable core and one more (taskset -c 0: 2), for the ROS tests'
+# real-time waits, the extra one at a low priority (test/conftest.py ROS_CHAINS)
+TEST_WORKERS ?= $(shell $(PYTHON) -c 'import os; print(len(os.sched_getaffinity(0)) + 1 if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1) + 1)')
 LINT_STAMP = $(VENV)/.installed-lint
 DOCS_STAMP = $(VENV)/.installed-docs
 
@@ -54,7 +54,7 @@ docs: $(DOCS_STAMP)
 	$(VENV)/bin/sphinx-build -W --keep-going -q -b html docs docs/_build/html
 	@echo "docs: docs/_build/html/index.html"
 
-# the full suite on TEST_WORKERS workers: the ROS tests in groups, each one after another on one worker
+# the full suite on two workers: the ROS tests in groups, each one after another on one worker
 # and its DDS domain (fault tests with their orphan and stale-file checks in one), the longest
 # groups first (test/conftest.py, xdist_group_of)
 test: venv

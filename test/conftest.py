@@ -195,8 +195,8 @@ ROS_SPLIT = {
 #: (GROUP_SECONDS), one to each of two workers. A quarter of the ROS tests' wall is real time
 #: (paced runs, windows, timeouts: 607 s of wall, 441 s of CPU in `make test` of 2026-12-24
 #: 16:10 UTC), which on two workers left a quarter of both cores idle for the 320 s the chains
-#: ran, before the 120 s of in-process tests. ``make test`` runs two workers per usable core
-#: (Makefile TEST_WORKERS); a worker whose first test is an in-process one lowers its
+#: ran, before the 120 s of in-process tests. ``make test`` runs one worker per usable core and
+#: one more (Makefile TEST_WORKERS); a worker whose first test is an in-process one lowers its
 #: priority (:func:`lower_priority_unless_ros`), so it takes the CPU the ROS tests leave idle and
 #: the ROS tests see the load they saw with two workers. (Three workers at one priority failed
 #: two timed ROS assertions in one suite of three: a refusal 5.25 s after its start against 5 s,
