@@ -97,9 +97,10 @@ REQUIRED = {
 
 def pytest_configure(config):
     # the markers (ros, check) are registered in pyproject.toml's [tool.pytest.ini_options]
-    # found, not imported: importing all four cost each worker (and the controller) about 1.5 s of
-    # CPU at start, for modules most of its tests never use (distributed alone 0.7 s); a module that
-    # is found but fails to import fails the first test that imports it, with its own error
+    # found, not imported: importing them cost each worker and the controller distributed's 0.7 s
+    # of CPU at start, which only the Dask tests' worker needs (the test modules import the other
+    # three at collection); a module found that fails to import fails the first test that imports
+    # it, with its own error
     missing = [
         f"{module} ({package})" for module, package in REQUIRED.items() if importlib.util.find_spec(module) is None
     ]

@@ -63,8 +63,8 @@ REAP_S = 10.0
 #: (:func:`shm_files_of`, for the clean-up after a killed node) [s]: every 0.5 s until the first
 #: tick, while the nodes make their participants, then every 2 s: a node opens its own files when
 #: it makes its participant, and any file made later is a new one, which the clean-up finds
-#: anyway (it appeared during the run). A look is ~4 ms of CPU a node (the kernel writes its
-#: 1,600 mappings out), 0.5 s apart 6 % of a core for a separate launch's eight processes.
+#: anyway (it appeared during the run). A look is ~3 ms of CPU a node (:func:`shm_files_of`),
+#: 0.5 s apart about 5 % of a core for a separate launch's eight processes.
 SHM_SNAPSHOT_START_S, SHM_SNAPSHOT_RUN_S = 0.5, 2.0
 _SHM_NAME = re.compile(r"^(sem\.)?fastrtps_")
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -140,9 +140,10 @@ _MAPPED_SHM = re.compile(re.escape(SHM_DIR.encode() + b"/") + rb"[^\n]*")
 
 def shm_files_of(pid: int) -> set[str]:
     """Fast DDS shared-memory files a process has mapped or open. The maps are read whole and
-    searched with one regular expression (a node's 1,500 lines in about 0.3 ms, where a line by
-    line reading took 4 ms: the launcher looks at each of its processes every 0.5 s during a run
-    and every 20 ms while they end, and at every process on the machine at its clean-up)."""
+    searched with one regular expression: a node's ~1,600 lines in ~3 ms of CPU, 2.5 ms of it the
+    kernel writing them out, where reading them line by line took ~4 ms (the launcher looks at
+    its processes as SHM_SNAPSHOT_START_S and SHM_SNAPSHOT_RUN_S say, and at every process on
+    the machine at its clean-up: :func:`shm_users`)."""
     found: set[str] = set()
     try:
         with open(f"/proc/{pid}/maps", "rb") as fh:
