@@ -31,7 +31,8 @@ import time
 ENV = "TRACTOR_SIM_SUITE_TIMELINE"
 
 _started: dict[str, tuple[float, float, float]] = {}
-_enabled: list[bool] = []
+#: [whether this process writes rows, its worker's name]: set at pytest_configure
+_state: list = [False, "-"]
 
 
 def _cpu() -> tuple[float, float]:
@@ -43,22 +44,25 @@ def _cpu() -> tuple[float, float]:
 def pytest_configure(config) -> None:
     # the xdist controller gets its workers' logstart/logfinish too: only a test's own process
     # writes (a worker has ``workerinput``; the controller has workers to start and none)
-    controller = bool(getattr(config.option, "numprocesses", None)) and not hasattr(config, "workerinput")
-    _enabled[:] = [bool(os.environ.get(ENV)) and not controller]
+    # (the worker's name from its own config, not the environment: a plain pytest started by a
+    # test on a worker inherits PYTEST_XDIST_WORKER)
+    worker = getattr(config, "workerinput", {}).get("workerid")
+    controller = bool(getattr(config.option, "numprocesses", None)) and worker is None
+    _state[:] = [bool(os.environ.get(ENV)) and not controller, worker or "-"]
 
 
 def pytest_runtest_logstart(nodeid, location) -> None:
-    if _enabled and _enabled[0]:
+    if _state[0]:
         _started[nodeid] = (time.time(), *_cpu())
 
 
 def pytest_runtest_logfinish(nodeid, location) -> None:
-    if not (_enabled and _enabled[0]) or nodeid not in _started:
+    if not _state[0] or nodeid not in _started:
         return
     t0, self0, kids0 = _started.pop(nodeid)
     self1, kids1 = _cpu()
     row = {
-        "w": os.environ.get("PYTEST_XDIST_WORKER", "-"),
+        "w": _state[1],
         "id": nodeid,
         "t0": t0,
         "t1": time.time(),

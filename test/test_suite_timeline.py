@@ -39,6 +39,9 @@ def _record(tmp_path, *args):
     timeline = tmp_path / "timeline.jsonl"
     env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "bench"), **{suite_timeline.ENV: str(timeline)})
     env.pop("PYTEST_ADDOPTS", None)
+    # as for a plain pytest that a test on a worker starts: the worker's name is in the
+    # environment, and the rows must not take it
+    env["PYTEST_XDIST_WORKER"] = "gw9"
     cmd = [sys.executable, "-m", "pytest", "-q", "-p", "suite_timeline", "-p", "no:cacheprovider", *args, "."]
     p = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stdout + p.stderr
