@@ -31,8 +31,8 @@ import time
 ENV = "TRACTOR_SIM_SUITE_TIMELINE"
 
 _started: dict[str, tuple[float, float, float]] = {}
-#: [whether this process writes rows, its worker's name]: set at pytest_configure
-_state: list = [False, "-"]
+_writes = False  # whether this process writes rows (set at pytest_configure)
+_worker = "-"  # its xdist worker's name
 
 
 def _cpu() -> tuple[float, float]:
@@ -46,23 +46,24 @@ def pytest_configure(config) -> None:
     # writes (a worker has ``workerinput``; the controller has workers to start and none)
     # (the worker's name from its own config, not the environment: a plain pytest started by a
     # test on a worker inherits PYTEST_XDIST_WORKER)
+    global _writes, _worker
     worker = getattr(config, "workerinput", {}).get("workerid")
     controller = bool(getattr(config.option, "numprocesses", None)) and worker is None
-    _state[:] = [bool(os.environ.get(ENV)) and not controller, worker or "-"]
+    _writes, _worker = bool(os.environ.get(ENV)) and not controller, worker or "-"
 
 
 def pytest_runtest_logstart(nodeid, location) -> None:
-    if _state[0]:
+    if _writes:
         _started[nodeid] = (time.time(), *_cpu())
 
 
 def pytest_runtest_logfinish(nodeid, location) -> None:
-    if not _state[0] or nodeid not in _started:
+    if not _writes or nodeid not in _started:
         return
     t0, self0, kids0 = _started.pop(nodeid)
     self1, kids1 = _cpu()
     row = {
-        "w": _state[1],
+        "w": _worker,
         "id": nodeid,
         "t0": t0,
         "t1": time.time(),

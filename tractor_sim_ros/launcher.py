@@ -452,7 +452,7 @@ class DomainWatch:
         try:  # seen: a port of this process, its node children or its host's forks
             seen, others = census.strangers_on_domain(
                 self.domain_id,
-                set(self.own),
+                self.own,
                 None,
                 self.shm_dir,
                 self.udp_texts,
