@@ -18,6 +18,8 @@ import sys
 
 import pytest
 
+import tractor_sim_ros.process_defaults  # noqa: F401  (the tests' processes as the programs': before numpy loads)
+
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 _worker = os.environ.get("PYTEST_XDIST_WORKER", "")
 _worker_index = int(_worker[2:]) if _worker.startswith("gw") and _worker[2:].isdigit() else 0

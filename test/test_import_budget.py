@@ -61,7 +61,9 @@ def test_the_cli_loads_no_solver_plotting_3d_engine_compiler_or_ros():
 
 def test_the_node_executables_entry_point_loads_only_the_standard_library_and_the_census():
     """``tractor_sim_node`` (nodes.entry) reads the claims of its domain before any import of the
-    start-up: of this package only the package, ``nodes`` and ``nodes.census``; no numpy, no rclpy."""
+    start-up: of this package only the package, ``nodes``, ``nodes.census`` and the programs'
+    environment defaults (``process_defaults``, the standard library's ``os`` alone); no numpy,
+    no rclpy."""
     mods = loaded("import tractor_sim_ros.nodes.entry")
     ours = sorted(m for m in mods if m == "tractor_sim_ros" or m.startswith("tractor_sim_ros."))
     assert ours == [
@@ -69,6 +71,7 @@ def test_the_node_executables_entry_point_loads_only_the_standard_library_and_th
         "tractor_sim_ros.nodes",
         "tractor_sim_ros.nodes.census",
         "tractor_sim_ros.nodes.entry",
+        "tractor_sim_ros.process_defaults",
     ]
     assert heavy(mods, ("numpy", "rclpy", "yaml", "scipy") + NEVER) == []
 

@@ -9,7 +9,7 @@
   dies (PR_SET_PDEATHSIG; the host's nodes when the host dies, the host and a composed process
   when the launcher dies), so no child outlives a run. DDS stays on this machine:
   ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a ROS_DOMAIN_ID are set for the children unless
-  ``network`` is asked for (then the environment is passed on untouched).
+  ``network`` is asked for (then the DDS environment is passed on untouched).
 * On any failure or SIGINT/SIGTERM: SIGTERM to every child's group, SIGKILL after a grace
   period, wait, then remove the Fast DDS shared-memory files (/dev/shm/fastrtps_*,
   sem.fastrtps_*) that the children had mapped or open and that no living process still uses
@@ -35,6 +35,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 
+from . import process_defaults
 from .nodes.config import T0_FILE
 from .nodes.launch_plan import RunRequest
 
@@ -85,8 +86,10 @@ def choose_domain_id(env: dict) -> int:
 
 
 def child_environment(base: dict, network: bool = False, domain_id: int | None = None) -> dict:
-    """The environment of every child: loopback-only discovery and a domain, unless ``network``."""
+    """The environment of every child: loopback-only discovery and a domain, unless ``network``;
+    the programs' defaults where ``base`` has no value of its own (:mod:`tractor_sim_ros.process_defaults`)."""
     env = dict(base)
+    process_defaults.apply(env)
     if not network:
         env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         env["ROS_DOMAIN_ID"] = str(choose_domain_id(base) if domain_id is None else domain_id)

@@ -16,7 +16,7 @@ import sys
 import warnings
 from collections.abc import Callable
 
-from .. import __version__
+from .. import __version__, process_defaults  # noqa: F401  (process_defaults: before numpy loads)
 from ..cosim.errors import ComponentError, ConfigError, SimulationError
 
 EXIT_BAD_INPUT = 2

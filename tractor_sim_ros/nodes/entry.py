@@ -7,8 +7,9 @@ Why first: a launch file starts seven node processes at once, and on a domain an
 each is refused; refused here, a node costs the interpreter, this module and the census (about
 0.03 s of CPU) and rclpy's logging for its line (0.13 s), not ``nodes.executables``' imports
 (the package, numpy: 0.25 s) - on one busy core the launch's seven refusals came 5.73 s after
-its start against 5 s (``taskset -c 0 make test``, test_ros_isolation_paths). Standard library
-and ``nodes.census`` only at import (test_import_budget)."""
+its start against 5 s (``taskset -c 0 make test``, test_ros_isolation_paths). Standard library,
+``nodes.census`` and the programs' environment defaults (``process_defaults``, set here before
+anything loads numpy) only at import (test_import_budget)."""
 
 from __future__ import annotations
 
