@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import functools
 import glob
 import importlib.util
 import json
@@ -137,8 +138,11 @@ def start_node_process(cmd: list[str], env: dict, **popen_kwargs) -> subprocess.
     )
 
 
-#: a mapping's path in /proc/PID/maps that lies in SHM_DIR: from the directory to the end of its line
-_MAPPED_SHM = re.compile(re.escape(SHM_DIR.encode() + b"/") + rb"[^\n]*")
+@functools.lru_cache(maxsize=4)
+def _mapped_in(shm_dir: str) -> re.Pattern[bytes]:
+    """A mapping's path in /proc/PID/maps that lies in ``shm_dir``: from the directory to the end
+    of its line (made for the SHM_DIR of the call, as the open files' check reads it)."""
+    return re.compile(re.escape(shm_dir.encode() + b"/") + rb"[^\n]*")
 
 
 def shm_files_of(pid: int) -> set[str]:
@@ -151,7 +155,7 @@ def shm_files_of(pid: int) -> set[str]:
     try:
         with open(f"/proc/{pid}/maps", "rb") as fh:
             maps = fh.read()
-        found.update(m.decode("utf-8", "replace").strip() for m in _MAPPED_SHM.findall(maps))
+        found.update(m.decode("utf-8", "replace").strip() for m in _mapped_in(SHM_DIR).findall(maps))
     except OSError:
         pass
     try:
