@@ -127,17 +127,26 @@ def test_ros2_param_set_refuses_read_once_parameters_and_rtf_changes_live(tmp_pa
     before, after = _rtf(out["ticks"], 0.5, 3.9), _rtf(out["ticks"], 5.0, 7.9)
     assert before == pytest.approx(1.0, abs=0.03), (before, after)
     # rtf 3 takes effect at once: never faster than asked and faster than before; short of 3 only
-    # when the machine cannot keep up (one core shared with another test: 2.22), and then the
-    # run reports its ticks late (a quiet machine: 3.0 within 0.15)
+    # when the machine cannot keep up (one core shared with another test: 2.22), and then by no
+    # more than the lateness the run reports explains. The conductor sends no tick early and
+    # catches up when late (t_k due at its anchor + (k - k0) H / rtf), so each tick's wall time is
+    # its due time plus e_k in [0, L + D] (L: the run's tick_lateness_max_s; D: the probe's own
+    # delay in taking a tick). Over a window T of wall the least-squares slope is rtf (1 -
+    # cov(w, e) / var(w)); with e in [0, M] the covariance is largest for e = M past the window's
+    # middle, M T / 8 against var(w) = T^2 / 12, so the slope is at least rtf (1 - 1.5 (L + D) / T).
+    # D = 0.03 s: a quiet machine's probe reads 3.0 within 0.15 with no lateness (bound 2.86); a
+    # run 0.061 s late read 2.827 (bound 2.58).
     assert 1.5 < after <= 3.15, (before, after)
-    if after < 2.85:
-        assert res["tick_lateness_max_s"] > 0.1, (after, res["tick_lateness_max_s"])
+    late_s, probe_delay_s = res["tick_lateness_max_s"], 0.03
+    window_wall_s = (7.9 - 5.0) / 3.0
+    least = 3.0 * (1.0 - 1.5 * (late_s + probe_delay_s) / window_wall_s)
+    assert after >= least, (after, least, late_s)
     # taken at once: within 0.2 s of simulated time (20 ticks) of the request, which goes out
     # after the setter's three refused requests (their round trips: 0.24 s on one busy core)
     asked = out["rtf_asked_t_s"]
     assert [c["rtf"] for c in res["rtf_changes"]] == [3.0] and 4.0 <= asked, (asked, res["rtf_changes"])
     assert asked <= res["rtf_changes"][0]["t_s"] <= asked + 0.2, (asked, res["rtf_changes"])
-    print(f"measured RTF before {before:.3f}, after {after:.3f}")
+    print(f"measured RTF before {before:.3f}, after {after:.3f}, least {least:.3f}, late {late_s:.3f}")
 
 
 def test_rtf_set_to_0_live_runs_the_rest_unpaced_and_the_run_ends_well(tmp_path):
