@@ -511,80 +511,101 @@ def installed_env(prefix) -> dict:
     return env
 
 
+class DaskCluster:
+    """A Dask scheduler and two workers, each a separate process on 127.0.0.1 (as a user starts
+    them: ``dask scheduler``, ``dask worker``), started with this process's environment when a test
+    first asks for :meth:`address`, and stopped by :meth:`stop`: after the session's last test
+    that uses it (:func:`pytest_runtest_teardown`), not at the session's end. Idle, even with
+    test_study's QUIET_DASK timers, its processes took 0.04 of a core, and the group of its tests
+    ran in the first half of a suite; stopped at the session's end, its stop was also the last
+    thing its worker did, after every other worker had ended (3.9 s, 2026-12-25). A test that asks
+    again after the stop gets a new cluster."""
+
+    def __init__(self, tmp_path_factory):
+        self.tmp_path_factory = tmp_path_factory
+        self.procs: list = []
+        self._address: str | None = None
+
+    def address(self) -> str:
+        if self._address is None:
+            self._start()
+        return self._address
+
+    def _start(self) -> None:
+        import json
+        import subprocess
+        import time
+
+        tmp_path = self.tmp_path_factory.mktemp("dask")
+        dask = os.path.join(os.path.dirname(sys.executable), "dask")
+        sched_file = tmp_path / "scheduler.json"
+        env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
+        quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "cwd": str(tmp_path)}
+        scheduler = ["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file"]
+        self.procs = [subprocess.Popen([dask, *scheduler, str(sched_file)], **quiet)]
+        try:
+            deadline = time.monotonic() + 120.0
+            while not sched_file.exists() and time.monotonic() < deadline:
+                time.sleep(0.1)
+            assert sched_file.exists(), "the Dask scheduler did not start"
+            time.sleep(0.2)
+            worker = ["worker", "--scheduler-file", str(sched_file), "--nworkers", "1", "--nthreads", "1"]
+            for _ in range(2):
+                self.procs.append(subprocess.Popen([dask, *worker, "--host", "127.0.0.1", "--no-dashboard"], **quiet))
+            from distributed import Client
+
+            address = json.loads(sched_file.read_text())["address"]
+            assert address.startswith("tcp://127.0.0.1:")  # loopback only
+            with Client(address, timeout=60) as client:
+                client.wait_for_workers(2, timeout=120)
+        except BaseException:
+            self.stop()
+            raise
+        self._address = address
+
+    def stop(self) -> None:
+        """The workers first, each waited for, then the scheduler: a worker outliving its
+        scheduler retries to reconnect, which made a stop of all three at once take 8.3 s in 4 of
+        8 tries, against 0.6-0.9 s in this order (2026-12-25)."""
+        import subprocess
+
+        workers, scheduler = self.procs[1:], self.procs[:1]
+        for group in (workers, scheduler):
+            for p in group:
+                p.terminate()
+            for p in group:
+                try:
+                    p.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    p.kill()  # no DDS in these processes: nothing is left behind
+                    p.wait(timeout=10)
+        self.procs, self._address = [], None
+
+
 @pytest.fixture(scope="session")
 def dask_scheduler(tmp_path_factory):
-    """A Dask scheduler and two workers, each a separate process on 127.0.0.1 (as a user starts
-    them: ``dask scheduler``, ``dask worker``): its address. One per session (test_study's
-    ``dask_cluster`` hands it out; the tests using it are one xdist group): starting one took
-    8-17 s of a loaded machine, once for each such test before."""
-    import json
-    import subprocess
-    import time
+    """The session's :class:`DaskCluster` (test_study's ``dask_cluster`` hands its address out;
+    the tests using it are one xdist group): starting one took 8-17 s of a loaded machine, once
+    for each such test before."""
+    cluster = DaskCluster(tmp_path_factory)
+    _dask_clusters.append(cluster)
+    yield cluster
+    cluster.stop()
+    _dask_clusters.remove(cluster)
 
-    tmp_path = tmp_path_factory.mktemp("dask")
-    dask = os.path.join(os.path.dirname(sys.executable), "dask")
-    sched_file = tmp_path / "scheduler.json"
-    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    procs = [
-        subprocess.Popen(
-            [
-                dask,
-                "scheduler",
-                "--host",
-                "127.0.0.1",
-                "--port",
-                "0",
-                "--no-dashboard",
-                "--scheduler-file",
-                str(sched_file),
-            ],
-            env=env,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            cwd=str(tmp_path),
-        )
-    ]
-    try:
-        deadline = time.monotonic() + 120.0
-        while not sched_file.exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        assert sched_file.exists(), "the Dask scheduler did not start"
-        time.sleep(0.2)
-        for _ in range(2):
-            procs.append(
-                subprocess.Popen(
-                    [
-                        dask,
-                        "worker",
-                        "--scheduler-file",
-                        str(sched_file),
-                        "--nworkers",
-                        "1",
-                        "--nthreads",
-                        "1",
-                        "--host",
-                        "127.0.0.1",
-                        "--no-dashboard",
-                    ],
-                    env=env,
-                    stdout=subprocess.DEVNULL,
-                    stderr=subprocess.DEVNULL,
-                    cwd=str(tmp_path),
-                )
-            )
-        from distributed import Client
 
-        address = json.loads(sched_file.read_text())["address"]
-        assert address.startswith("tcp://127.0.0.1:")  # loopback only
-        with Client(address, timeout=60) as client:
-            client.wait_for_workers(2, timeout=120)
-        yield address
-    finally:
-        for p in procs[::-1]:  # workers first (a worker outliving its scheduler retries to reconnect)
-            p.terminate()
-        for p in procs[::-1]:
-            try:
-                p.wait(timeout=3)
-            except subprocess.TimeoutExpired:
-                p.kill()  # no DDS in these processes: nothing is left behind
-                p.wait(timeout=10)
+_dask_clusters: list[DaskCluster] = []  # this process's (dask_scheduler), for pytest_runtest_teardown
+_last_dask_test: list = []  # the session's last test that uses the cluster, once looked up
+
+
+@pytest.hookimpl(trylast=True)  # after the test's own fixtures are torn down
+def pytest_runtest_teardown(item, nextitem):
+    """Stop the Dask cluster after the session's last test that uses it (session.items' order is
+    the run's: on an xdist worker the groups are contiguous, pytest_collection_modifyitems)."""
+    if not _dask_clusters or "dask_cluster" not in item.fixturenames:
+        return
+    if not _last_dask_test:
+        _last_dask_test.append([i for i in item.session.items if "dask_cluster" in i.fixturenames][-1])
+    if item is _last_dask_test[0]:
+        for cluster in _dask_clusters:
+            cluster.stop()

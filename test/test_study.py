@@ -65,8 +65,8 @@ def test_worker_processes_give_the_same_rows(sequential, tmp_path):
 #: dask's idle timers in the cluster's processes (dask's configuration by environment variable,
 #: read when a process starts): the event loop's health check every 1 s (dask: 20 ms), the
 #: workers' statistical profiler off (dask: a sample every 10 ms), the system monitor every 5 s
-#: (dask: 500 ms). The cluster lives from the first test that asks for it to the end of its xdist
-#: worker's session, most of the suite; idle, the scheduler and its two workers (7 processes with
+#: (dask: 500 ms). The cluster lives from the first test that asks for it to the last
+#: (conftest.DaskCluster); idle, the scheduler and its two workers (7 processes with
 #: the nannies) took 7.6 s of CPU in 40 s with dask's defaults (19 % of a core), 1.6 s with these.
 #: Nothing the tests compare depends on them (they watch, they do not schedule).
 QUIET_DASK = {
@@ -79,11 +79,11 @@ QUIET_DASK = {
 @pytest.fixture
 def dask_cluster(request, monkeypatch):
     """The address of the session's Dask scheduler and its two workers, separate processes on
-    127.0.0.1 (conftest.dask_scheduler: one cluster for every test that asks for it, started with
+    127.0.0.1 (conftest.DaskCluster: one cluster for every test that asks for it, started with
     this process's environment, :data:`QUIET_DASK` in it)."""
     for key, value in QUIET_DASK.items():
         monkeypatch.setenv(key, value)
-    return request.getfixturevalue("dask_scheduler")
+    return request.getfixturevalue("dask_scheduler").address()
 
 
 def test_a_dask_cluster_gives_the_same_rows(sequential, dask_cluster, tmp_path):
