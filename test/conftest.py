@@ -517,9 +517,9 @@ class DaskCluster:
     first asks for :meth:`address`, and stopped by :meth:`stop`: after the session's last test
     that uses it (:func:`pytest_runtest_teardown`), not at the session's end. Idle, even with
     test_study's QUIET_DASK timers, its processes took 0.04 of a core, and the group of its tests
-    ran in the first half of a suite; stopped at the session's end, its stop was also the last
-    thing its worker did, after every other worker had ended (3.9 s, 2026-12-25). A test that asks
-    again after the stop gets a new cluster."""
+    ran mid-suite (127-134 s of a 307 s suite); stopped at the session's end, its stop was also
+    the last thing its worker did, after every other worker had ended (3.9 s, 2026-12-25). A test
+    that asks again after the stop gets a new cluster."""
 
     def __init__(self, tmp_path_factory):
         self.tmp_path_factory = tmp_path_factory
