@@ -12,6 +12,7 @@ mujoco, numba, rclpy and dask are dependencies (``pip install .[ros,test]``): a 
 session at once with what to install, never a silent skip.
 """
 
+import glob
 import importlib.util
 import os
 import sys
@@ -109,33 +110,82 @@ def pytest_configure(config):
     if missing:
         pytest.exit("missing test dependencies - install them (`make test` does): " + "; ".join(missing), returncode=4)
     if not _worker:
-        _compile_once()
+        _compile_once(loops=bool(getattr(config.option, "numprocesses", None)))
         if hasattr(config.option, "loadscopereorder"):
             # the workers' collection order (pytest_collection_modifyitems) is the order in which
             # the groups are handed out, not xdist's largest-count-first
             config.option.loadscopereorder = False
 
 
-def _compile_once() -> None:
-    """Compile the 3-D body's and tyre's numba code here, once, before any test process needs it
-    (in the session's own process: a plain pytest, or the xdist controller before its workers
-    start). On a machine whose cache (models.jit) does not hold it yet, as on CI, every process
-    that builds a 3-D tractor would otherwise compile it at the same time (about 8 s of CPU
-    each); with it cached they load it. Nothing to do when the cache is there."""
+#: The compiled loops of the shipped scenarios, made in a process of its own beside the 3-D part
+#: of :func:`_compile_once` (argv: the scenario files). A scenario that does not run in process
+#: (an external participant's) has no loop to make.
+COMPILE_LOOPS = """
+import sys
+from tractor_sim_ros.tractor import load_scenario, run_cosimulation
+for path in sys.argv[1:]:
+    scenario = load_scenario(path, duration_s=0.05)
+    if not any(e.external for e in scenario.entries):
+        run_cosimulation(scenario)
+"""
+
+
+def _compile_once(loops: bool = False) -> None:
+    """Compile the package's numba code here, once, before any test process needs it (in the
+    session's own process: a plain pytest, or the xdist controller before its workers start):
+    the 3-D body's and tyre's functions, and with ``loops`` (an xdist session) the compiled loop
+    of every shipped scenario (``cosim.fast``: one for each combination of components, five for
+    today's config/scenarios), the 1-D ones in a second process beside this one.
+
+    On a machine whose cache (models.jit) does not hold them yet, as on CI, the process that first
+    runs a scenario in process compiles its loop (the first 14-15 s of CPU with the kernels, each
+    further one 2-5 s), several processes at once, and in the ROS chains' in-process reference
+    runs on the suite's critical path. Made here, the five took 26 s of wall on two cores, and a
+    suite with an empty cache 5:46 in all (its tests 578 s of CPU) where it had taken 7:07 (747
+    s), 2026-12-25; the variants only tests make (12 loops in all) are still compiled where they
+    are first run. Nothing to do when the cache is there."""
+    import subprocess
+
     from tractor_sim_ros.models import jit
 
     if os.path.isdir(jit.cache_dir()):
         return
     from tractor_sim_ros.cosim.start import start
     from tractor_sim_ros.models.field import make_field
-    from tractor_sim_ros.tractor import load_scenario
+    from tractor_sim_ros.tractor import load_scenario, run_cosimulation
 
-    components, _ = start(load_scenario(os.path.join(SCENARIOS, "plough_3d.yaml"), duration_s=0.01))
+    shipped = sorted(glob.glob(os.path.join(SCENARIOS, "**", "*.yaml"), recursive=True))
+    plough_3d = os.path.join(SCENARIOS, "plough_3d.yaml")
+    three_d = [plough_3d] + [f for f in shipped if "3d" in os.path.basename(f) and f != plough_3d]
+    one_d = (
+        subprocess.Popen(
+            [sys.executable, "-c", COMPILE_LOOPS, *[f for f in shipped if f not in three_d]],
+            cwd=ROOT,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        if loops
+        else None
+    )
+    components, _ = start(load_scenario(plough_3d, duration_s=0.01))
     # and what tests call from Python besides a run: the wheel states, the rear damper, a grid field
     body = next(c for c in components if c.name == "body").tractor
     body.wheel_state()
     body.rear_damper_force(0.0, 0.0)
     make_field({"profile": "iso8608", "road_class": "B", "seed": 1, "length_m": 10.0}, 1.95).height(1.0, 0.0)
+    if one_d is None:
+        return
+    for path in three_d:  # one loop for all of them, compiled by the first
+        run_cosimulation(load_scenario(path, duration_s=0.05))
+    try:
+        _, err = one_d.communicate(timeout=600)
+    except subprocess.TimeoutExpired:
+        one_d.kill()
+        _, err = one_d.communicate()
+    if one_d.returncode != 0:  # the tests that run those scenarios compile them, and fail there if they must
+        tail = (err or "").strip().splitlines()[-1:] or ["no output"]
+        sys.stderr.write(f"conftest: compiling the 1-D loops ahead failed (exit {one_d.returncode}): {tail[0]}\n")
 
 
 #: The conductor's claim (nodes.conductor.CLAIM_S, exposed as TRACTOR_SIM_CLAIM_S): before t0 it
