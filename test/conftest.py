@@ -117,25 +117,12 @@ def pytest_configure(config):
             config.option.loadscopereorder = False
 
 
-#: The compiled loops of the shipped scenarios, made in a process of its own beside the 3-D part
-#: of :func:`_compile_once` (argv: the scenario files). A scenario that does not run in process
-#: (an external participant's) has no loop to make.
-COMPILE_LOOPS = """
-import sys
-from tractor_sim_ros.tractor import load_scenario, run_cosimulation
-for path in sys.argv[1:]:
-    scenario = load_scenario(path, duration_s=0.05)
-    if not any(e.external for e in scenario.entries):
-        run_cosimulation(scenario)
-"""
-
-
 def _compile_once(loops: bool = False) -> None:
     """Compile the package's numba code here, once, before any test process needs it (in the
     session's own process: a plain pytest, or the xdist controller before its workers start):
     the 3-D body's and tyre's functions, and with ``loops`` (an xdist session) the compiled loop
     of every shipped scenario (``cosim.fast``: one for each combination of components, five for
-    today's config/scenarios), the 1-D ones in a second process beside this one.
+    today's config/scenarios), the 1-D ones in a second process beside this one (test/compile_loops.py).
 
     On a machine whose cache (models.jit) does not hold them yet, as on CI, the process that first
     runs a scenario in process compiles its loop (the first 14-15 s of CPU with the kernels, each
@@ -150,16 +137,18 @@ def _compile_once(loops: bool = False) -> None:
 
     if os.path.isdir(jit.cache_dir()):
         return
+    from compile_loops import compile_loops
+
     from tractor_sim_ros.cosim.start import start
     from tractor_sim_ros.models.field import make_field
-    from tractor_sim_ros.tractor import load_scenario, run_cosimulation
+    from tractor_sim_ros.tractor import load_scenario
 
     shipped = sorted(glob.glob(os.path.join(SCENARIOS, "**", "*.yaml"), recursive=True))
     plough_3d = os.path.join(SCENARIOS, "plough_3d.yaml")
     three_d = [plough_3d] + [f for f in shipped if "3d" in os.path.basename(f) and f != plough_3d]
     one_d = (
         subprocess.Popen(
-            [sys.executable, "-c", COMPILE_LOOPS, *[f for f in shipped if f not in three_d]],
+            [sys.executable, os.path.join(ROOT, "test", "compile_loops.py"), *[f for f in shipped if f not in three_d]],
             cwd=ROOT,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE,
@@ -176,8 +165,7 @@ def _compile_once(loops: bool = False) -> None:
     make_field({"profile": "iso8608", "road_class": "B", "seed": 1, "length_m": 10.0}, 1.95).height(1.0, 0.0)
     if one_d is None:
         return
-    for path in three_d:  # one loop for all of them, compiled by the first
-        run_cosimulation(load_scenario(path, duration_s=0.05))
+    compile_loops(three_d)  # one loop for all of them, compiled by the first
     try:
         _, err = one_d.communicate(timeout=600)
     except subprocess.TimeoutExpired:
