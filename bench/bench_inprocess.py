@@ -86,7 +86,7 @@ def breakdown(scenario) -> None:
     real-time factor would be with a body that cost only MuJoCo's stepping."""
     totals: dict[str, float] = {}
     instances: dict[str, object] = {}
-    enabled, fast.ENABLED = fast.ENABLED, False  # the Python path: its steps can be timed
+    mode, fast.MODE = fast.MODE, "python"  # the Python path: its steps can be timed
     with contextlib.ExitStack() as stack:
         for e in scenario.entries:
             stack.enter_context(timed(e.cls, "step", totals, e.name, instances))
@@ -102,7 +102,7 @@ def breakdown(scenario) -> None:
         try:
             co = run_cosimulation(scenario)
         finally:
-            fast.ENABLED = enabled
+            fast.MODE = mode
     steps = int(round(scenario.duration_s / scenario.step_s))
     wall = co.results["wall_s"]
     per_step = lambda seconds: seconds / steps * 1e6  # noqa: E731
@@ -128,11 +128,17 @@ def breakdown(scenario) -> None:
         )
         bare = per_step(wall - totals["body"]) + stepping
         print(f"  with a body that costs only MuJoCo's stepping, {bare:.1f} us ({rtf(bare):.0f}x)")
-    if enabled:
-        run_cosimulation(scenario)  # the compiled loop's machine code loaded
-        if fast.last_path == "compiled":
-            compiled = per_step(run_cosimulation(scenario).results["wall_s"])
-            print(f"the compiled path (cosim.fast): {compiled:.1f} us per step, real-time factor {rtf(compiled):.0f}x")
+    if mode != "python":
+        fast.MODE = "compiled"  # every step of the run on it, however short
+        try:
+            run_cosimulation(scenario)  # the compiled loop's machine code loaded
+            if fast.last_path == "compiled":
+                compiled = per_step(run_cosimulation(scenario).results["wall_s"])
+                print(
+                    f"the compiled path (cosim.fast): {compiled:.1f} us per step, real-time factor {rtf(compiled):.0f}x"
+                )
+        finally:
+            fast.MODE = mode
 
 
 def calibration_us(script: str) -> float:
@@ -169,7 +175,7 @@ def main() -> None:
     if args.breakdown:
         breakdown(scenario)
         return
-    fast.ENABLED = not args.python
+    fast.MODE = "python" if args.python else "compiled"
     before = calibration_us(args.calib) if args.calib else None
     walls = []
     for _ in range(args.repeat):

@@ -7,15 +7,21 @@ no loop to make."""
 
 import sys
 
+from tractor_sim_ros.cosim import fast
 from tractor_sim_ros.tractor import load_scenario, run_cosimulation
 
 
 def compile_loops(paths) -> None:
-    """Run each scenario file of ``paths`` for 0.05 s in process (its loop compiled or loaded)."""
-    for path in paths:
-        scenario = load_scenario(path, duration_s=0.05)
-        if not any(e.external for e in scenario.entries):
-            run_cosimulation(scenario)
+    """Run each scenario file of ``paths`` for 0.05 s in process on the compiled path (its loop
+    compiled or loaded; a run this short would step in Python on the default path)."""
+    previous, fast.MODE = fast.MODE, "compiled"
+    try:
+        for path in paths:
+            scenario = load_scenario(path, duration_s=0.05)
+            if not any(e.external for e in scenario.entries):
+                run_cosimulation(scenario)
+    finally:
+        fast.MODE = previous
 
 
 if __name__ == "__main__":

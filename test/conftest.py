@@ -434,7 +434,7 @@ def shared_run(tmp_path_factory, path: str, overrides: dict | None = None, durat
     arguments; in this process a pickled copy kept as well): several modules assert on the same
     whole cycle (the energy audit, the docs' results, the engine's ancillaries). Every caller gets
     its own copy, so a test that edits a series changes no other's. Only for runs on the default
-    path (``cosim.fast.ENABLED`` as the session has it): a test that switches the path runs its
+    path (``cosim.fast.MODE`` as the session has it): a test that switches the path runs its
     own."""
     import hashlib
     import json

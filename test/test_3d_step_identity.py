@@ -78,12 +78,12 @@ def _assert_series_equal_the_copy(series, rows=None):
 
 
 def _run(compiled: bool, duration_s: float = 20.0):
-    previous, fast.ENABLED = fast.ENABLED, compiled
+    previous, fast.MODE = fast.MODE, "compiled" if compiled else "python"
     try:
         co = run_cosimulation(load_scenario(PLOUGH_3D, duration_s=duration_s))
         return co, fast.last_path
     finally:
-        fast.ENABLED = previous
+        fast.MODE = previous
 
 
 @pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "python"])
@@ -138,6 +138,7 @@ import sys
 import numpy as np
 from tractor_sim_ros.cosim import fast
 from tractor_sim_ros.tractor import load_scenario, run_cosimulation
+fast.MODE = "compiled"  # a 0.5 s run would step in Python on the default path
 co = run_cosimulation(load_scenario(sys.argv[1], duration_s=0.5))
 assert fast.last_path == "compiled", fast.last_path
 np.savez(sys.argv[2], **{k: np.asarray(v, dtype=float) for k, v in co.series.items()})

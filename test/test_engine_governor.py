@@ -205,15 +205,15 @@ def test_the_engagement_solves_its_ode():
 def viscous_runs():
     """The 320 s plough cycle with the viscous fan, compiled and Python (and the fixed fan)."""
     out = {}
-    previous = fast.ENABLED
+    previous = fast.MODE
     try:
         for compiled in (True, False):
-            fast.ENABLED = compiled
+            fast.MODE = "compiled" if compiled else "python"
             out[compiled] = run_cosimulation(load_scenario(PLOUGH, overrides={"auxiliaries.fan_drive": "viscous"}))
-        fast.ENABLED = True
+        fast.MODE = "compiled"
         out["fixed"] = run_cosimulation(load_scenario(PLOUGH))
     finally:
-        fast.ENABLED = previous
+        fast.MODE = previous
     return out
 
 

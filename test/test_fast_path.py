@@ -1,8 +1,8 @@
 """The fast 1-D path (issue 31 item 1, cosim.fast): the 1-D tractor's compiled loop gives the
 results of the plain Python steps, which stay the reference.
 
-Expected values come from the plain Python path of the same run (``cosim.fast.ENABLED =
-False``): every logged signal and every result equal to 1e-12 relative (NaN where the Python run
+Expected values come from the plain Python path of the same run (``cosim.fast.MODE =
+"python"``): every logged signal and every result equal to 1e-12 relative (NaN where the Python run
 has NaN). Checked: the full 320 s plough cycle on the compiled path (and two tyre/body variants),
 the branches of the variants (80 s each); the implement scenario and
 two plug-ins without a kernel (the lockstep floor's, the example fuel-optimal TCU), which run in
@@ -35,7 +35,7 @@ REL = 1e-12
 
 def _run(path, compiled, **kwargs):
     """(output or the error it raised, the path it took)."""
-    previous, fast.ENABLED = fast.ENABLED, compiled
+    previous, fast.MODE = fast.MODE, "compiled" if compiled else "python"
     try:
         try:
             out = run_cosimulation(load_scenario(path, **kwargs))
@@ -43,7 +43,7 @@ def _run(path, compiled, **kwargs):
             out = exc
         return out, fast.last_path
     finally:
-        fast.ENABLED = previous
+        fast.MODE = previous
 
 
 def _close(a, b) -> bool:
@@ -203,6 +203,7 @@ import sys
 import numpy as np
 from tractor_sim_ros.cosim import fast
 from tractor_sim_ros.tractor import load_scenario, run_cosimulation
+fast.MODE = "compiled"  # a 1 s run would step in Python on the default path
 out = run_cosimulation(load_scenario(sys.argv[1], duration_s=1.0))
 assert fast.last_path == "compiled", fast.last_path
 np.savez(sys.argv[2], **{k: np.asarray(v, float) for k, v in out.series.items()})
@@ -273,7 +274,7 @@ def test_the_variants_branches_compiled_equal_the_python_steps(case):
     scenario = dataclasses.replace(scenario, coupling=coupling)
     runs = {}
     for compiled in (True, False):
-        previous, fast.ENABLED = fast.ENABLED, compiled
+        previous, fast.MODE = fast.MODE, "compiled" if compiled else "python"
         try:
             try:
                 runs[compiled] = run_cosimulation(scenario)
@@ -281,7 +282,7 @@ def test_the_variants_branches_compiled_equal_the_python_steps(case):
                 runs[compiled] = exc
             assert fast.last_path == ("compiled" if compiled else "python")
         finally:
-            fast.ENABLED = previous
+            fast.MODE = previous
     a, b = runs[True], runs[False]
     if isinstance(b, Exception):
         assert type(a) is type(b) and str(a) == str(b)
@@ -305,3 +306,117 @@ def test_the_bench_breaks_down_the_python_steps_and_gives_the_compiled_figure():
     assert "(the plain Python path)" in out.stdout
     assert re.search(r"^the compiled path \(cosim\.fast\): [\d.]+ us per step", out.stdout, re.M), out.stdout
     assert "has no compiled step kernel" not in out.stderr
+
+
+# ---------------------------------------------------------------------------------------------
+# The tier-up ("auto", the default: cosim.fast's module doc): Python first, the compiled loop
+# from the step where it pays. Expected values: the Python path's bits, and the ski-rental rule's
+# arithmetic by hand.
+
+
+@pytest.fixture
+def fresh_process(monkeypatch):
+    """cosim.fast as in a process that holds no loop and has spent nothing in Python, in "auto"."""
+    monkeypatch.setattr(fast, "MODE", "auto")
+    monkeypatch.setattr(fast, "_HELD", set())
+    monkeypatch.setattr(fast, "_RENT_S", {})
+    monkeypatch.setattr(fast, "_NO_LOOP", set())
+
+
+SWITCHED = [
+    ("plough_1d.yaml", 20.0, 1237),  # mid-cycle: the TCU's ratio and range, the engine's injection, moving
+    ("plough_1d_brixius.yaml", 20.0, 1237),
+    ("plough_1d_load_transfer.yaml", 20.0, 1237),
+    ("powermix_1d.yaml", 20.0, 1237),  # the duty cycle's PTO and pump, the trailer
+    ("plough_3d.yaml", 2.0, 137),  # MuJoCo's state and the 3-D tyres'
+]
+
+
+@pytest.mark.parametrize("name, duration, at", SWITCHED, ids=[s[0].split(".")[0] for s in SWITCHED])
+def test_a_run_that_takes_the_loop_mid_run_gives_the_bits_of_the_python_steps(
+    fresh_process, monkeypatch, name, duration, at
+):
+    """The probe ends at step ``at`` and the loop costs nothing: the loop takes over from the
+    Python components' state of that step; every logged value equals the all-Python run's bits."""
+    path = os.path.join(SCENARIOS, name)
+    monkeypatch.setattr(fast, "PROBE_STEPS", at)
+    monkeypatch.setattr(fast, "LOOP_LOAD_S", 0.0)
+    monkeypatch.setattr(fast, "NUMBA_IMPORT_S", 0.0)
+    switched = run_cosimulation(load_scenario(path, duration_s=duration))
+    assert fast.last_path == "compiled"
+    python, taken = _run(path, False, duration_s=duration)
+    assert taken == "python"
+    assert switched.results["status"] == python.results["status"] == "ok"
+    assert list(switched.series) == list(python.series)
+    for signal in python.series:
+        a, b = np.asarray(switched.series[signal], float), np.asarray(python.series[signal], float)
+        assert np.array_equal(a, b, equal_nan=True), signal
+    assert_same_run(switched, python)
+
+
+def test_the_tier_up_follows_the_ski_rental_rule(fresh_process, monkeypatch):
+    """By hand: the loop costs LOOP_LOAD_S = 0.1 s (numba imported); a probe of 100 steps in
+    10 ms is 100 us a step. 4,000 steps left: 0.01 + 0.4 s >= 0.1: take it; 500 left: 0.01 + 0.05
+    < 0.1: stay; the same 500 after 0.05 s spent in Python on earlier runs: 0.11 >= 0.1: take it.
+    Held, it costs nothing: every run takes it from its first step."""
+    import types
+
+    monkeypatch.setattr(fast, "LOOP_LOAD_S", 0.1)
+    monkeypatch.setitem(sys.modules, "numba", sys.modules.get("numba") or types.ModuleType("numba"))
+    components = [types.SimpleNamespace()]
+    key = fast.components_key(components)
+    assert fast.cost_to_compile_s(key) == 0.1
+    assert fast.first_try_step(components, 32000) == fast.PROBE_STEPS == 100
+    assert fast.first_try_step(components, 40) == 40  # a run no longer than the probe: never asks
+    assert fast.worth_compiling(components, 0.01, 100, 4000)
+    assert not fast.worth_compiling(components, 0.01, 100, 500)
+    fast.pay_rent(components, 0.05)
+    assert fast._RENT_S[key] == 0.05
+    assert fast.worth_compiling(components, 0.01, 100, 500)
+    fast._HELD.add(key)
+    assert fast.cost_to_compile_s(key) == 0.0 and fast.first_try_step(components, 32000) == 0
+    monkeypatch.setattr(fast, "MODE", "python")
+    assert fast.first_try_step(components, 32000) == -1 and not fast.worth_compiling(components, 1.0, 1, 10**6)
+    monkeypatch.setattr(fast, "MODE", "compiled")
+    assert fast.first_try_step(components, 32000) == 0 and fast.worth_compiling(components, 0.0, 0, 1)
+
+
+def test_a_component_without_a_kernel_is_asked_once_per_process(fresh_process, monkeypatch, tmp_path):
+    """The implement scenario (no kernel for load.implement_draft): the first run that reaches
+    the loop learns it has none; later runs of the same components never ask again (-1)."""
+    path = os.path.join(SCENARIOS, "plough_implement.yaml")
+    monkeypatch.setattr(fast, "LOOP_LOAD_S", 0.0)
+    monkeypatch.setattr(fast, "NUMBA_IMPORT_S", 0.0)
+    run_cosimulation(load_scenario(path, duration_s=2.0))
+    assert fast.last_path == "python" and len(fast._NO_LOOP) == 1
+    scenario = load_scenario(path, duration_s=2.0)
+    from tractor_sim_ros.cosim.start import start
+
+    components, _ = start(scenario)
+    assert fast.first_try_step(components, 200) == -1
+
+
+SHORT_RUN_SCRIPT = """
+import sys
+from tractor_sim_ros.cosim import fast
+from tractor_sim_ros.tractor import load_scenario, run_cosimulation
+out = run_cosimulation(load_scenario(sys.argv[1], duration_s=2.0))
+assert out.results["status"] == "ok"
+print(fast.MODE, fast.last_path, "numba" in sys.modules)
+"""
+
+
+def test_a_short_run_by_default_steps_in_python_without_importing_numba():
+    """What a short run is spared: numba's import and the loop's load (~0.5-0.9 s of CPU). 200
+    steps: the probe's 100 and 100 more at ~50 us, ~5 ms, far below the loop's price."""
+    env = {k: v for k, v in os.environ.items() if k != "TRACTOR_SIM_FAST_PATH"}
+    done = subprocess.run(
+        [sys.executable, "-c", SHORT_RUN_SCRIPT, PLOUGH],
+        env=dict(env, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"),
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["auto", "python", "False"]

@@ -31,6 +31,9 @@ def test_a_modules_debug_line_shows_under_verbose_only(capsys):
 @pytest.mark.parametrize("quiet", [[], ["-q"], ["--quiet"]])
 def test_a_note_shows_by_default_and_not_under_quiet(capsys, monkeypatch, quiet):
     monkeypatch.setattr(fast, "_SAID", set())  # said once per process: forget the other tests' runs
+    # a run that asks for the compiled path (a run this short steps in Python by default, and
+    # has nothing to say)
+    monkeypatch.setattr(fast, "MODE", "compiled")
     assert main(["run", IMPLEMENT, "--duration", "0.2", *quiet]) == 0
     notes = [line for line in capsys.readouterr().err.splitlines() if FALLBACK in line]
     if quiet:

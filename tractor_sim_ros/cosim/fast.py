@@ -21,6 +21,21 @@ message (or going on, for a false alarm of the sum).
 A component without a kernel (a user's plug-in, a subclass that overrides ``step``) runs the
 whole run in Python, as before; the master says so once per component class (a note, INFO, on the
 ``tractor_sim_ros.cosim.fast`` logger). ``NUMBA_DISABLE_JIT=1`` runs the same loop as Python.
+
+When a run takes the compiled loop (:data:`MODE`): getting it costs a process numba's import and
+the loop's cached machine code, ~0.5-0.9 s of CPU, which a short run never pays back (a 10 s run
+of ``plough_1d`` stepped 2.2 s compiled against 1.3 s in Python, at 0.49 us per calib unit). So,
+by default (``"auto"``), a run first steps :data:`PROBE_STEPS` in Python, timed, and then takes
+the compiled loop from that step on only if its remaining steps at that rate, with what this
+process has already spent in Python on runs of the same components, would cost at least what
+the loop costs to get (:func:`cost_to_compile_s`; nothing once the process holds it): the rule
+of ski rental (rent until the rent paid equals the price, then buy), at most twice the cost of
+the better choice made knowing the future. A process that runs many short runs (a study's
+worker, the test suite) thus takes the loop once it has spent that much in Python, and every run
+after from its first step. The loop takes over from the Python components' state at that step
+(each kernel is built from its component's state then): the same bits as either path alone
+(``test/test_fast_path.py``). The price assumes the machine code is cached: on a machine's first
+long run the loop is compiled instead (8-25 s), as without the tier-up.
 """
 
 from __future__ import annotations
@@ -41,11 +56,77 @@ import numpy as np
 from .metrics import TimeSeries
 
 LOG = logging.getLogger(__name__)
-#: False: every run steps in Python (``TRACTOR_SIM_FAST_PATH=0``; the equality test sets it)
-ENABLED = os.environ.get("TRACTOR_SIM_FAST_PATH", "1") != "0"
+_MODES = {"": "auto", "auto": "auto", "1": "compiled", "0": "python"}
+if os.environ.get("TRACTOR_SIM_FAST_PATH", "") not in _MODES:
+    LOG.warning("TRACTOR_SIM_FAST_PATH=%s is not one of 0, 1, auto: taken as auto", os.environ["TRACTOR_SIM_FAST_PATH"])
+#: How the runs of this process step (``TRACTOR_SIM_FAST_PATH``): ``"auto"`` (unset or ``auto``;
+#: the module doc's tier-up), ``"compiled"`` (``1``: the compiled loop from the first step,
+#: wherever every component has a kernel; the benchmarks and the equality tests set it) or
+#: ``"python"`` (``0``: every step in Python).
+MODE = _MODES.get(os.environ.get("TRACTOR_SIM_FAST_PATH", ""), "auto")
+#: The steps [macro steps] an ``"auto"`` run takes in Python, timed, before it decides.
+PROBE_STEPS = 100
+#: numba's import [s of CPU], which the compiled loop needs and a 1-D run in Python does not:
+#: 0.45-0.6 s at 0.25-0.49 us per unit of ``../shared/bench/calib.py`` (docs/reference/speed.md).
+NUMBA_IMPORT_S = 0.45
+#: The generated loop's cached machine code loaded [s of CPU], numba already imported (the same
+#: page: 0.1-0.2 s).
+LOOP_LOAD_S = 0.1
 _SAID: set[str] = set()  # the component classes whose fallback was reported (once each)
-#: how the last run of this process stepped: "compiled" or "python" (for benchmarks)
+_RENT_S: dict[tuple[str, ...], float] = {}  # Python seconds spent on runs of these components
+_HELD: set[tuple[str, ...]] = set()  # the component tuples whose loop this process holds
+_NO_LOOP: set[tuple[str, ...]] = set()  # those with a component without a kernel ("auto" stops asking)
+#: how the last run of this process stepped: "compiled" (some steps or all) or "python"
 last_path = ""
+
+
+def components_key(components: Sequence[Any]) -> tuple[str, ...]:
+    """The classes of a run's components, in stepping order: what the tier-up counts by."""
+    return tuple(f"{type(c).__module__}.{type(c).__qualname__}" for c in components)
+
+
+def cost_to_compile_s(key: tuple[str, ...]) -> float:
+    """What taking the compiled loop costs this process for runs of the components ``key`` [s]:
+    0 once it holds the loop, else :data:`LOOP_LOAD_S`, plus :data:`NUMBA_IMPORT_S` where numba
+    is not imported yet."""
+    if key in _HELD:
+        return 0.0
+    return LOOP_LOAD_S + (0.0 if "numba" in sys.modules else NUMBA_IMPORT_S)
+
+
+def first_try_step(components: Sequence[Any], n_steps: int) -> int:
+    """The step at which a run of ``n_steps`` steps asks :func:`worth_compiling` (-1: never): 0
+    in ``"compiled"`` mode or where this process holds the loop, -1 in ``"python"`` mode or for
+    components of which one has no kernel, else the end of the probe (``n_steps`` at most: a run
+    no longer than the probe steps in Python)."""
+    global last_path
+    last_path = "python"
+    key = components_key(components)
+    if MODE == "python" or (MODE == "auto" and key in _NO_LOOP):
+        return -1
+    if MODE == "compiled" or key in _HELD:
+        return 0
+    return min(PROBE_STEPS, n_steps)
+
+
+def worth_compiling(components: Sequence[Any], python_s: float, steps_done: int, steps_left: int) -> bool:
+    """Whether a run that has stepped ``steps_done`` steps in Python in ``python_s`` seconds takes
+    the compiled loop for its ``steps_left`` (the module doc's ski rental): always in
+    ``"compiled"`` mode; in ``"auto"``, where this process's Python seconds on runs of the same
+    components, this run's and its remaining steps' at the same rate reach
+    :func:`cost_to_compile_s`."""
+    if MODE != "auto":
+        return MODE == "compiled"
+    key = components_key(components)
+    rate_s = python_s / steps_done if steps_done else 0.0
+    return _RENT_S.get(key, 0.0) + python_s + steps_left * rate_s >= cost_to_compile_s(key)
+
+
+def pay_rent(components: Sequence[Any], python_s: float) -> None:
+    """Count a run's seconds of Python steps for its components (:func:`worth_compiling`)."""
+    key = components_key(components)
+    if key not in _HELD:
+        _RENT_S[key] = _RENT_S.get(key, 0.0) + python_s
 
 
 @dataclass
@@ -223,20 +304,24 @@ def prepare(components: Sequence[Any], bus: dict[str, float], n_nan: int) -> Fas
     kernel (said once per component class) or the bus holds a value that is not a number."""
     global last_path
     last_path = "python"
-    if not ENABLED:
+    if MODE == "python":
         return None
+    key = components_key(components)
     kernels = []
     for c in components:
         try:
             kernel = kernel_of(c)
         except Exception as exc:  # a kernel that cannot be built (no numba, say): the run still runs
             _say_fallback(c, f"could not build its compiled kernel ({type(exc).__name__}: {exc})")
+            _NO_LOOP.add(key)
             return None
         if kernel is None:
             _say_fallback(c, "has no compiled step kernel")
+            _NO_LOOP.add(key)
             return None
         if set(kernel.outputs) != set(c.outputs):
             _say_fallback(c, "has a kernel whose outputs are not its ports")
+            _NO_LOOP.add(key)
             return None
         kernels.append(kernel)
     if not all(isinstance(v, (int, float)) for v in bus.values()):
@@ -244,6 +329,7 @@ def prepare(components: Sequence[Any], bus: dict[str, float], n_nan: int) -> Fas
     try:
         run = FastRun(components, kernels, bus, n_nan)
         last_path = "compiled"
+        _HELD.add(key)
         return run
     except Exception as exc:  # a loop that does not compile: the run still runs, in Python
         LOG.warning("the fast path failed to start (%s: %s): this run steps in Python", type(exc).__name__, exc)

@@ -112,6 +112,7 @@ def _fast_steps(
     components: list[Component],
     bus: dict[str, float],
     n_nan: int,
+    k0: int,
     n: int,
     h: float,
     log: TimeSeries,
@@ -119,16 +120,17 @@ def _fast_steps(
     duration: float,
     progress: ProgressCallback | None,
 ) -> tuple[int, dict[str, float]] | None:
-    """The steps the fast path takes (cosim.fast): (the first step it did not take, the bus of
-    that step) with every component's state at it, or None when the run has no fast path. With
-    ``progress`` it runs in chunks of ``report_every`` steps, reporting after each."""
+    """The steps from ``k0`` the fast path takes (cosim.fast, from every component's state and
+    the bus of step ``k0``): (the first step it did not take, the bus of that step) with every
+    component's state at it, or None when the run has no fast path. With ``progress`` it runs in
+    chunks of ``report_every`` steps, reporting after each."""
     from . import fast  # here: a lockstep node (which imports this module) never steps the compiled loop
 
     run = fast.prepare(components, bus, n_nan)
     if run is None:
         return None
     chunk = report_every if progress is not None else n
-    k = 0
+    k = k0
     while k < n:
         end = min(n, k + chunk)
         k_next = run.advance(k, end, h, log)
@@ -170,28 +172,43 @@ def run_cosimulation(scenario: Scenario, progress: ProgressCallback | None = Non
     # detailed search only when it fails
     bus, n_nan = nan_last(bus, components)
     guard = Guard(components, len(bus), n_nan).ok
-    k = k_start = 0
+    from . import fast
+
+    k = 0
+    python_s = 0.0  # the wall of this run's Python steps (the fast path's tier-up counts it)
+    # the fast path (cosim.fast): the same steps compiled into one loop, where every component
+    # has a kernel, tried once at k_try (the first step, the end of the probe, or never), from
+    # the state of that step; it hands a step that fails back to the Python loop
+    k_try = fast.first_try_step(components, n)
     try:
-        # the fast path (cosim.fast): the same steps compiled into one loop, where every
-        # component has a kernel; it hands a step that fails back to the Python loop below
-        k_fast = _fast_steps(components, bus, n_nan, n, h, log, report_every, scenario.duration_s, progress)
-        if k_fast is not None:
-            k = k_start = k_fast[0]
-            bus = k_fast[1]
-        LOG.debug("%d of %d steps compiled (cosim.fast), the rest in Python", k_start, n)
-        for k in range(k_start, n):
-            t = k * h
-            # Phase 1 + 2: everyone reads the bus of t_k, everyone advances; merge afterwards.
-            new = [step(t, h, bus) for step in steppers]
-            for out in new:
-                bus.update(out)
-            if not guard(new, bus):
-                error = first_error(components, new, t)
-                if error is not None:
-                    raise error
-            log.record((k + 1) * h, bus)
-            if progress is not None and k % report_every == 0:
-                progress((k + 1) * h, scenario.duration_s)
+        while k < n:
+            if k == k_try:
+                k_try = -1
+                if fast.worth_compiling(components, python_s, k, n - k):
+                    k_fast = _fast_steps(
+                        components, bus, n_nan, k, n, h, log, report_every, scenario.duration_s, progress
+                    )
+                    if k_fast is not None:
+                        LOG.debug("steps %d to %d of %d compiled (cosim.fast)", k, k_fast[0], n)
+                        k, bus = k_fast
+                        continue
+            k_to = k_try if k < k_try else n
+            k_from, began_python = k, time.perf_counter()
+            for k in range(k_from, k_to):
+                t = k * h
+                # Phase 1 + 2: everyone reads the bus of t_k, everyone advances; merge afterwards.
+                new = [step(t, h, bus) for step in steppers]
+                for out in new:
+                    bus.update(out)
+                if not guard(new, bus):
+                    error = first_error(components, new, t)
+                    if error is not None:
+                        raise error
+                log.record((k + 1) * h, bus)
+                if progress is not None and k % report_every == 0:
+                    progress((k + 1) * h, scenario.duration_s)
+            k = k_to
+            python_s += time.perf_counter() - began_python
     except (SimulationError, ComponentError) as exc:
         exc.output = finish_run(scenario, log, time.perf_counter() - began, "in-process", constants, str(exc))
         raise
@@ -201,6 +218,8 @@ def run_cosimulation(scenario: Scenario, progress: ProgressCallback | None = Non
         failed = ComponentError(getattr(who, "name", "?"), getattr(who, "spec", "?"), k * h, exc)
         failed.output = finish_run(scenario, log, time.perf_counter() - began, "in-process", constants, str(failed))
         raise failed from exc
+    finally:
+        fast.pay_rent(components, python_s)
     wall = time.perf_counter() - began
     LOG.debug("co-simulation of %s: %d steps in %.3f s of wall", scenario.name, n, wall)
     return finish_run(scenario, log, wall, "in-process", constants)

@@ -114,7 +114,7 @@ def compile_steps(components: dict[str, Any], bus0: dict[str, float]) -> list[st
     from ..cosim import fast
     from ..cosim.outputs import own_guard
 
-    if not fast.ENABLED:
+    if fast.MODE == "python":
         return []
     compiled = []
     for name, component in components.items():
