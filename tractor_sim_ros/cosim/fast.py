@@ -23,8 +23,9 @@ whole run in Python, as before; the master says so once per component class (a n
 ``tractor_sim_ros.cosim.fast`` logger). ``NUMBA_DISABLE_JIT=1`` runs the same loop as Python.
 
 When a run takes the compiled loop (:data:`MODE`): getting it costs a process numba's import and
-the loop's cached machine code, ~0.5-0.9 s of CPU, which a short run never pays back (a 10 s run
-of ``plough_1d`` stepped 2.2 s compiled against 1.3 s in Python, at 0.49 us per calib unit). So,
+the loop's cached machine code, ~0.6 s of CPU, which a short run never pays back (``tractor-sim
+run`` of 10 s of ``plough_1d``: 1.73 s compiled against 0.96 s in Python, medians of 5, at 0.47 us
+per unit of ``../shared/bench/calib.py``; docs/reference/speed.md). So,
 by default (``"auto"``), a run first steps :data:`PROBE_STEPS` in Python, timed, and then takes
 the compiled loop from that step on only if its remaining steps at that rate, with what this
 process has already spent in Python on runs of the same components, would cost at least what
@@ -66,12 +67,14 @@ if os.environ.get("TRACTOR_SIM_FAST_PATH", "") not in _MODES:
 MODE = _MODES.get(os.environ.get("TRACTOR_SIM_FAST_PATH", ""), "auto")
 #: The steps [macro steps] an ``"auto"`` run takes in Python, timed, before it decides.
 PROBE_STEPS = 100
-#: numba's import [s of CPU], which the compiled loop needs and a 1-D run in Python does not:
-#: 0.45-0.6 s at 0.25-0.49 us per unit of ``../shared/bench/calib.py`` (docs/reference/speed.md).
-NUMBA_IMPORT_S = 0.45
-#: The generated loop's cached machine code loaded [s of CPU], numba already imported (the same
-#: page: 0.1-0.2 s).
-LOOP_LOAD_S = 0.1
+#: numba's import [s of CPU], its first load of compiled code and its share of the process's exit,
+#: which the compiled loop needs and a 1-D run in Python does not: ``tractor-sim run`` of 1 s of
+#: ``plough_1d`` took 0.59 s more CPU compiled than in Python (means of 6, alternated, calib.py
+#: 0.42 -> 0.25 us per unit; docs/reference/speed.md).
+NUMBA_IMPORT_S = 0.5
+#: The generated loop's cached machine code loaded [s of CPU] where numba runs already (the 3-D
+#: path's Python steps use its compiled forces): 0.03-0.05 s for ``plough_3d`` (the same page).
+LOOP_LOAD_S = 0.05
 _SAID: set[str] = set()  # the component classes whose fallback was reported (once each)
 _RENT_S: dict[tuple[str, ...], float] = {}  # Python seconds spent on runs of these components
 _HELD: set[tuple[str, ...]] = set()  # the component tuples whose loop this process holds
