@@ -5,7 +5,8 @@ Scheme (Jacobi, two-phase): at t_k every component reads the signal bus of t_k, 
 advance to t_k + H; nobody sees another's t_k+1 values during the step. The ROS lockstep runs
 exactly this, so the in-process runner and the distributed run are the same computation. Where
 every component has a compiled kernel, the steps run in one compiled loop (:mod:`cosim.fast`:
-the same scheme, the same bits), which hands a step it cannot take back to the Python loop.
+the same scheme, the same bits) from the step where it pays (by default after a timed probe in
+Python: the fast path's tier-up), which hands a step it cannot take back to the Python loop.
 
 A component that raises stops the run with one line naming it, its class and the simulated
 time (:class:`cosim.errors.ComponentError`); so does one whose step leaves out a declared
