@@ -396,6 +396,29 @@ def test_a_component_without_a_kernel_is_asked_once_per_process(fresh_process, m
     assert fast.first_try_step(components, 200) == -1
 
 
+def test_a_loop_that_fails_to_start_is_said_and_not_tried_again(fresh_process, monkeypatch, caplog):
+    """A loop that cannot be built (here: FastRun raises) is one warning; the run steps in Python
+    with the Python path's results, and the next run of the same components does not try it."""
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("no machine code")
+
+    monkeypatch.setattr(fast, "FastRun", broken)
+    monkeypatch.setattr(fast, "LOOP_LOAD_S", 0.0)
+    monkeypatch.setattr(fast, "NUMBA_IMPORT_S", 0.0)
+    with caplog.at_level(logging.WARNING, logger="tractor_sim_ros.cosim.fast"):
+        out = run_cosimulation(load_scenario(PLOUGH, duration_s=2.0))
+    said = [r.getMessage() for r in caplog.records if r.name == "tractor_sim_ros.cosim.fast"]
+    assert said == ["the fast path failed to start (RuntimeError: no machine code): this run steps in Python"]
+    assert fast.last_path == "python"
+    python, _ = _run(PLOUGH, False, duration_s=2.0)
+    assert_same_run(out, python)
+    from tractor_sim_ros.cosim.start import start
+
+    components, _ = start(load_scenario(PLOUGH, duration_s=2.0))
+    assert fast.first_try_step(components, 200) == -1
+
+
 SHORT_RUN_SCRIPT = """
 import sys
 from tractor_sim_ros.cosim import fast

@@ -336,4 +336,5 @@ def prepare(components: Sequence[Any], bus: dict[str, float], n_nan: int) -> Fas
         return run
     except Exception as exc:  # a loop that does not compile: the run still runs, in Python
         LOG.warning("the fast path failed to start (%s: %s): this run steps in Python", type(exc).__name__, exc)
+        _NO_LOOP.add(key)  # nor will it compile for the next run of these components ("auto")
         return None
