@@ -100,3 +100,58 @@ def test_a_hang_that_holds_the_gil_writes_every_threads_stack_and_ends_the_proce
     assert wall_s < hold_s, wall_s  # ended by the guard, not by the hold's end
     assert TEARDOWN_HANG_MARK in p.stderr and "in destroy_node" in p.stderr, p.stderr
     assert launch_harness.finished_then_hung_in_the_middleware(p.stderr), p.stderr
+
+
+#: A sitecustomize (on the launched processes' PYTHONPATH) that makes the composed conductor's
+#: process hang holding the GIL right after its teardown guards are armed, as Fast DDS's does.
+CONDUCTOR_HANG = """
+import ctypes, faulthandler, os, sys
+if sys.argv[1:2] == ["conductor"] and os.environ.get("TEST_CONDUCTOR_HOLD_S"):
+    later = faulthandler.dump_traceback_later
+    def dump_traceback_later(timeout, *args, **kwargs):
+        later(timeout, *args, **kwargs)
+        ctypes.PyDLL(None).usleep(int(float(os.environ["TEST_CONDUCTOR_HOLD_S"]) * 1e6))  # the GIL held
+    faulthandler.dump_traceback_later = dump_traceback_later
+"""
+
+
+def test_a_launch_whose_conductor_hangs_in_the_teardown_after_its_run_is_complete(tmp_path):
+    """The conductor's process (composed: every node in it) ends its run with code 0, then hangs
+    in the middleware's teardown holding the GIL: faulthandler ends it with exit 1. It wrote its
+    run's code before the teardown, so ``tractor-sim launch`` says what happened in one warning
+    and exits 0 with the run's results (status ok), as for any other node's teardown hang."""
+    hook = tmp_path / "hook"
+    hook.mkdir()
+    (hook / "sitecustomize.py").write_text(CONDUCTOR_HANG)
+    env = dict(
+        os.environ,
+        PYTHONPATH=os.pathsep.join([str(hook), ROOT, os.environ.get("PYTHONPATH", "")]),
+        TEST_CONDUCTOR_HOLD_S="60",
+        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+    )
+    out = tmp_path / "run.json"
+    t0 = time.monotonic()
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "tractor_sim_ros.cli",
+            "launch",
+            os.path.join(ROOT, "config", "scenarios", "plough_1d.yaml"),
+        ]
+        + ["--composed", "--duration", "0.5", "--quiet", "--json", str(out)],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=180,
+    )
+    wall_s = time.monotonic() - t0
+    assert TEARDOWN_HANG_MARK in p.stderr and "in _close" in p.stderr, p.stderr  # it did hang, in the teardown
+    assert wall_s < 60.0, wall_s  # ended by the guard
+    assert p.returncode == 0, p.stderr
+    assert "ended its run with exit code 0, then hung in the middleware's teardown" in p.stderr, p.stderr
+    import json
+
+    results = json.loads(out.read_text())
+    assert results["status"] == "ok" and results["ticks"] == 50, results

@@ -37,7 +37,7 @@ import time
 from dataclasses import dataclass, field
 
 from . import process_defaults
-from .nodes.config import T0_FILE
+from .nodes.config import RUN_CODE_SUFFIX, T0_FILE
 from .nodes.launch_plan import RunRequest
 
 LOG = logging.getLogger(__name__)
@@ -1135,6 +1135,18 @@ class Launcher:
             time.sleep(0.02)
 
     @staticmethod
+    def _run_code_of_conductor(tmp: str) -> int | None:
+        """The exit code the conductor's process ended its run with, as it wrote it before the
+        middleware's teardown (nodes.config.RUN_CODE_SUFFIX), or None."""
+        for path in glob.glob(os.path.join(tmp, "stats", "conductor*" + RUN_CODE_SUFFIX)):
+            try:
+                with open(path, encoding="utf-8") as fh:
+                    return int(fh.read().strip())
+            except (OSError, ValueError):
+                return None
+        return None
+
+    @staticmethod
     def _read_results(tmp: str) -> dict | None:
         try:
             with open(os.path.join(tmp, "results.json"), encoding="utf-8") as fh:
@@ -1250,6 +1262,17 @@ class Launcher:
         return results
 
     def _conductor_done(self, rc: int, tmp: str, pids: dict, started: bool) -> LaunchResult:
+        run_code = self._run_code_of_conductor(tmp)
+        if rc == EXIT_FAILED and run_code == EXIT_OK:
+            # its run ended well and then the middleware's teardown hung holding the GIL (Fast DDS
+            # 2.14.5, docs/explanation/lockstep.md "End"): faulthandler ended the process, exit 1
+            self.log(
+                f"{self.children[0].name} (pid {self.children[0].pid}) ended its run with exit code 0, then "
+                "hung in the middleware's teardown and was ended after its stacks were written (exit 1): "
+                "the run is complete",
+                logging.WARNING,
+            )
+            rc = EXIT_OK
         if rc != 0:
             code = EXIT_BAD_INPUT if rc == EXIT_BAD_INPUT else EXIT_FAILED
             if rc < 0:

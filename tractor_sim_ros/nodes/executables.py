@@ -34,6 +34,7 @@ from ..cosim.errors import ComponentError, ConfigError, SimulationError, one_lin
 from .census import claimed_elsewhere, process_start_monotonic
 from .config import (
     PARAMETERS,
+    RUN_CODE_SUFFIX,
     check_participants,
     check_rtf_set,
     declare_component_parameters,
@@ -289,8 +290,9 @@ def _actors(names, nodes, cfgs, loop, bus0, hosted) -> list:
     return actors
 
 
-def _close(actors, nodes, prog: str, code: int, ack_limit_s: float = ACK_LIMIT_S) -> int:
-    """Close every bag (readable whatever ended the run), let the last status go out, destroy."""
+def _close(actors, nodes, prog: str, code: int, ack_limit_s: float = ACK_LIMIT_S, code_path: str = "") -> int:
+    """Close every bag (readable whatever ended the run), let the last status go out, destroy;
+    the run's code written to ``code_path`` (if given) before the middleware's teardown."""
     import rclpy
 
     for a in actors:
@@ -311,6 +313,12 @@ def _close(actors, nodes, prog: str, code: int, ack_limit_s: float = ACK_LIMIT_S
     #   another thread to end, and that callback (a remote writer's removal) waits for a mutex in
     #   onWriterDiscovery (gdb of a hung node: the main thread at 100 % of a core for the 90 s it
     #   was given). Without the exit it spins until SIGKILLed, for ever under `ros2 run`.
+    if code_path:
+        try:
+            with open(code_path, "w", encoding="utf-8") as fh:
+                fh.write(f"{code}\n")
+        except OSError:
+            pass  # the launcher then takes the process's exit code as it is
     faulthandler.dump_traceback_later(TEARDOWN_DUMP_S, exit=True)
     watchdog = threading.Timer(TEARDOWN_LIMIT_S, _exit_after_hung_teardown, (prog, code))
     watchdog.daemon = True
@@ -408,7 +416,7 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
     from .loop import StopRequested, WaitLoop
     from .participant import RunFailure, RunRefused
 
-    nodes, actors = [], []
+    nodes, actors, cfgs = [], [], []
     code = EXIT_OK
     ack_limit_s = ACK_LIMIT_S
     try:
@@ -476,7 +484,9 @@ def run_nodes(names: list[str], args: list[str] | None = None) -> int:
     except Exception as exc:  # a codec or node error: name the node(s), stop the run
         code = _failed(prog, nodes, actors, f"{'+'.join(names)}: {one_line(exc)}")
     finally:
-        code = _close(actors, nodes, prog, code, ack_limit_s)
+        stats_dir = cfgs[0].stats_dir if cfgs else ""
+        code_path = os.path.join(stats_dir, "-".join(names) + RUN_CODE_SUFFIX) if stats_dir else ""
+        code = _close(actors, nodes, prog, code, ack_limit_s, code_path)
     # The run is over and its code known. `ros2 launch` (and its harness) sends SIGINT to every
     # node as soon as the conductor exits; Python's finalization puts SIGINT and SIGTERM back to
     # their default action (death by the signal, exit -2) unless they are ignored, so a node that
