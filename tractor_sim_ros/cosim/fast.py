@@ -25,7 +25,7 @@ whole run in Python, as before; the master says so once per component class (a n
 When a run takes the compiled loop (:data:`MODE`): getting it costs a process numba's import and
 the loop's cached machine code, ~0.6 s of CPU, which a short run never pays back (``tractor-sim
 run`` of 10 s of ``plough_1d``: 1.73 s compiled against 0.96 s in Python, medians of 5, at 0.47 us
-per unit of ``../shared/bench/calib.py``; docs/reference/speed.md). So,
+per unit of the speed yardstick; docs/reference/speed.md). So,
 by default (``"auto"``), a run first steps :data:`PROBE_STEPS` in Python, timed, and then takes
 the compiled loop from that step on only if its remaining steps at that rate, with what this
 process has already spent in Python on runs of the same components, would cost at least what
