@@ -5,6 +5,7 @@ once holding it (only faulthandler's C thread can act: it writes every thread's 
 the process with exit 1). The hang
 stands in for Fast DDS 2.14.5's, caught with gdb on 2026-12-22 in a launch of nine processes."""
 
+import json
 import os
 import re
 import subprocess
@@ -102,17 +103,48 @@ def test_a_hang_that_holds_the_gil_writes_every_threads_stack_and_ends_the_proce
     assert launch_harness.finished_then_hung_in_the_middleware(p.stderr), p.stderr
 
 
-#: A sitecustomize (on the launched processes' PYTHONPATH) that makes the composed conductor's
-#: process hang holding the GIL right after its teardown guards are armed, as Fast DDS's does.
-CONDUCTOR_HANG = """
+#: A sitecustomize (on the launched processes' PYTHONPATH) that makes the node process whose first
+#: role is TEST_HANG_ROLE hang holding the GIL right after its teardown guards are armed, as Fast
+#: DDS's does.
+HANG_AFTER_THE_RUN = """
 import ctypes, faulthandler, os, sys
-if sys.argv[1:2] == ["conductor"] and os.environ.get("TEST_CONDUCTOR_HOLD_S"):
+if os.environ.get("TEST_HANG_HOLD_S"):
     later = faulthandler.dump_traceback_later
     def dump_traceback_later(timeout, *args, **kwargs):
         later(timeout, *args, **kwargs)
-        ctypes.PyDLL(None).usleep(int(float(os.environ["TEST_CONDUCTOR_HOLD_S"]) * 1e6))  # the GIL held
+        # the roles as the node's process has them by now (a node forked by the node host too)
+        if sys.argv[1:2] == [os.environ.get("TEST_HANG_ROLE")]:
+            ctypes.PyDLL(None).usleep(int(float(os.environ["TEST_HANG_HOLD_S"]) * 1e6))  # the GIL held
     faulthandler.dump_traceback_later = dump_traceback_later
 """
+
+
+#: The launcher's warning for a process hung in the teardown after a run that ended well.
+HUNG_AFTER_ITS_RUN = r"{role} \(pid \d+\) ended its run with exit code 0, then hung in the middleware's teardown"
+
+
+def _launch_with_a_hang(tmp_path, role: str, *args: str) -> tuple[subprocess.CompletedProcess, float]:
+    hook = tmp_path / "hook"
+    hook.mkdir()
+    (hook / "sitecustomize.py").write_text(HANG_AFTER_THE_RUN)
+    env = dict(
+        os.environ,
+        PYTHONPATH=os.pathsep.join([str(hook), ROOT, os.environ.get("PYTHONPATH", "")]),
+        TEST_HANG_ROLE=role,
+        TEST_HANG_HOLD_S="60",
+        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+    )
+    t0 = time.monotonic()
+    p = subprocess.run(
+        [sys.executable, "-m", "tractor_sim_ros.cli", "launch", os.path.join(CONFIG, "scenarios", "plough_1d.yaml")]
+        + ["--duration", "0.5", "--quiet", "--json", str(tmp_path / "run.json"), *args],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=180,
+    )
+    return p, time.monotonic() - t0
 
 
 def test_a_launch_whose_conductor_hangs_in_the_teardown_after_its_run_is_complete(tmp_path):
@@ -120,38 +152,31 @@ def test_a_launch_whose_conductor_hangs_in_the_teardown_after_its_run_is_complet
     in the middleware's teardown holding the GIL: faulthandler ends it with exit 1. It wrote its
     run's code before the teardown, so ``tractor-sim launch`` says what happened in one warning
     and exits 0 with the run's results (status ok), as for any other node's teardown hang."""
-    hook = tmp_path / "hook"
-    hook.mkdir()
-    (hook / "sitecustomize.py").write_text(CONDUCTOR_HANG)
-    env = dict(
-        os.environ,
-        PYTHONPATH=os.pathsep.join([str(hook), ROOT, os.environ.get("PYTHONPATH", "")]),
-        TEST_CONDUCTOR_HOLD_S="60",
-        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-    )
-    out = tmp_path / "run.json"
-    t0 = time.monotonic()
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "tractor_sim_ros.cli",
-            "launch",
-            os.path.join(ROOT, "config", "scenarios", "plough_1d.yaml"),
-        ]
-        + ["--composed", "--duration", "0.5", "--quiet", "--json", str(out)],
-        cwd=ROOT,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=180,
-    )
-    wall_s = time.monotonic() - t0
+    p, wall_s = _launch_with_a_hang(tmp_path, "conductor", "--composed")
     assert TEARDOWN_HANG_MARK in p.stderr and "in _close" in p.stderr, p.stderr  # it did hang, in the teardown
     assert wall_s < 60.0, wall_s  # ended by the guard
     assert p.returncode == 0, p.stderr
-    assert "ended its run with exit code 0, then hung in the middleware's teardown" in p.stderr, p.stderr
-    import json
-
-    results = json.loads(out.read_text())
+    assert re.search(HUNG_AFTER_ITS_RUN.format(role="composed"), p.stderr), p.stderr
+    results = json.loads((tmp_path / "run.json").read_text())
     assert results["status"] == "ok" and results["ticks"] == 50, results
+
+
+def test_a_launch_whose_recorder_hangs_in_the_teardown_after_closing_its_bag_is_complete(tmp_path):
+    """A recorder of its own process (``--recorder-process``) closes its bag when the conductor's
+    done reaches it, ends its run with code 0, then hangs in the teardown holding the GIL (seen
+    once in CI, in test_ros_lockstep_losses): the launcher, finding it still running (or ended by
+    faulthandler, exit 1) after the run, reads its code and says so in one warning; the launch
+    exits 0 and the bag holds every tick of the run (read back from the bag alone)."""
+    bag = tmp_path / "bag"
+    p, wall_s = _launch_with_a_hang(tmp_path, "recorder", "--recorder-process", "--bag", str(bag))
+    assert wall_s < 60.0, wall_s
+    assert p.returncode == 0, p.stderr
+    assert re.search(HUNG_AFTER_ITS_RUN.format(role="recorder"), p.stderr), p.stderr
+    assert "its bag is closed and complete" in p.stderr, p.stderr
+    results = json.loads((tmp_path / "run.json").read_text())
+    assert results["status"] == "ok" and results["ticks"] == 50, results
+    from tractor_sim_ros.wire import bag as bagio
+
+    assert (bag / "metadata.yaml").is_file()  # closed, not recovered
+    series = bagio.read_series(str(bag))[0]
+    assert len(series["t_s"]) == 51 and series["t_s"][-1] == pytest.approx(0.5), series["t_s"]  # t0 .. 0.50 s

@@ -1135,16 +1135,32 @@ class Launcher:
             time.sleep(0.02)
 
     @staticmethod
-    def _run_code_of_conductor(tmp: str) -> int | None:
-        """The exit code the conductor's process ended its run with, as it wrote it before the
-        middleware's teardown (nodes.config.RUN_CODE_SUFFIX), or None."""
-        for path in glob.glob(os.path.join(tmp, "stats", "conductor*" + RUN_CODE_SUFFIX)):
+    def _run_code(tmp: str, role: str) -> int | None:
+        """The exit code the process whose first role is ``role`` ended its run with, as it wrote
+        it before the middleware's teardown (nodes.config.RUN_CODE_SUFFIX), or None."""
+        for path in glob.glob(os.path.join(tmp, "stats", role + "*" + RUN_CODE_SUFFIX)):
             try:
                 with open(path, encoding="utf-8") as fh:
                     return int(fh.read().strip())
             except (OSError, ValueError):
                 return None
         return None
+
+    def _hung_after_its_run(self, child, role: str, rc: int | None, tmp: str, what: str) -> bool:
+        """True, with one warning, when ``child`` (whose process's first role is ``role``: the
+        composed process's is the conductor) ended its run with code 0 and then hung in the
+        middleware's teardown holding the GIL (Fast DDS 2.14.5, docs/explanation/lockstep.md
+        "End"): faulthandler ends such a process with exit 1 (``rc``), or it is still in the
+        teardown (``rc`` None). Its run, and ``what`` it made, are complete."""
+        if rc not in (None, EXIT_FAILED) or self._run_code(tmp, role) != EXIT_OK:
+            return False
+        state = "was ended after its stacks were written (exit 1)" if rc is not None else "is still in it"
+        self.log(
+            f"{child.name} (pid {child.pid}) ended its run with exit code 0, then hung in the middleware's "
+            f"teardown and {state}: {what} complete",
+            logging.WARNING,
+        )
+        return True
 
     @staticmethod
     def _read_results(tmp: str) -> dict | None:
@@ -1262,16 +1278,7 @@ class Launcher:
         return results
 
     def _conductor_done(self, rc: int, tmp: str, pids: dict, started: bool) -> LaunchResult:
-        run_code = self._run_code_of_conductor(tmp)
-        if rc == EXIT_FAILED and run_code == EXIT_OK:
-            # its run ended well and then the middleware's teardown hung holding the GIL (Fast DDS
-            # 2.14.5, docs/explanation/lockstep.md "End"): faulthandler ended the process, exit 1
-            self.log(
-                f"{self.children[0].name} (pid {self.children[0].pid}) ended its run with exit code 0, then "
-                "hung in the middleware's teardown and was ended after its stacks were written (exit 1): "
-                "the run is complete",
-                logging.WARNING,
-            )
+        if rc == EXIT_FAILED and self._hung_after_its_run(self.children[0], "conductor", rc, tmp, "the run is"):
             rc = EXIT_OK
         if rc != 0:
             code = EXIT_BAD_INPUT if rc == EXIT_BAD_INPUT else EXIT_FAILED
@@ -1291,8 +1298,11 @@ class Launcher:
             reason = (partial or {}).get("reason")
             return LaunchResult(code, partial, f"the run failed: {reason}" if reason else "the run failed", pids)
         recorder = next((c for c in self.children if c.name == "recorder"), None)
-        if recorder is not None and recorder.proc.poll() != 0:
-            state = "still running" if recorder.proc.poll() is None else self._describe(recorder.proc.returncode)
+        recorder_rc = recorder.proc.poll() if recorder is not None else 0
+        if recorder_rc != 0 and not self._hung_after_its_run(
+            recorder, "recorder", recorder_rc, tmp, "its bag is closed and"
+        ):
+            state = "still running" if recorder_rc is None else self._describe(recorder_rc)
             return LaunchResult(EXIT_FAILED, None, f"the recorder {state}: the bag may be incomplete", pids)
         results = self._read_results(tmp)
         if results is None:
