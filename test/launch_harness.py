@@ -370,7 +370,7 @@ def finished_then_hung_in_the_middleware(stderr: str) -> bool:
     held the GIL for TEARDOWN_DUMP_S, inside rclpy's destroy_node. That is the upstream hang the
     node cannot end with its own code (tractor_sim_ros/nodes/executables.py, _close;
     test_node_teardown.py makes that hang on purpose). Any other non-zero exit fails a test."""
-    from tractor_sim_ros.nodes.executables import TEARDOWN_HANG_MARK
+    from tractor_sim_ros.nodes.teardown import TEARDOWN_HANG_MARK
 
     finished = re.search(r"stopped after \d+ ticks \(exit code 0\)", stderr)
     return bool(finished) and TEARDOWN_HANG_MARK in stderr[finished.end() :] and "in destroy_node" in stderr

@@ -17,7 +17,7 @@ import pytest
 import yaml
 from conftest import CONFIG, ROOT
 
-from tractor_sim_ros.nodes.executables import TEARDOWN_DUMP_S, TEARDOWN_HANG_MARK, TEARDOWN_LIMIT_S
+from tractor_sim_ros.nodes.teardown import TEARDOWN_DUMP_S, TEARDOWN_HANG_MARK, TEARDOWN_LIMIT_S
 
 pytestmark = pytest.mark.ros
 
@@ -103,18 +103,38 @@ def test_a_hang_that_holds_the_gil_writes_every_threads_stack_and_ends_the_proce
     assert launch_harness.finished_then_hung_in_the_middleware(p.stderr), p.stderr
 
 
-#: A sitecustomize (on the launched processes' PYTHONPATH) that makes the node process whose first
-#: role is TEST_HANG_ROLE hang holding the GIL right after its teardown guards are armed, as Fast
-#: DDS's does.
+#: A sitecustomize (on the launched processes' PYTHONPATH) that makes the process whose first
+#: argument is TEST_HANG_ROLE (a node's first role, or ``play``) hang for TEST_HANG_HOLD_S right
+#: after its teardown guards are armed (the faulthandler's), or in its first ``destroy_node``
+#: (TEST_HANG_AT=destroy_node: where Fast DDS's hangs, guards or not), holding the GIL as Fast
+#: DDS's does (or releasing it: TEST_HANG_RELEASES_GIL).
 HANG_AFTER_THE_RUN = """
-import ctypes, faulthandler, os, sys
-if os.environ.get("TEST_HANG_HOLD_S"):
+import ctypes, faulthandler, os, sys, time
+def hang():
+    hold_s = float(os.environ["TEST_HANG_HOLD_S"])
+    if os.environ.get("TEST_HANG_RELEASES_GIL"):
+        time.sleep(hold_s)  # the GIL released
+    else:
+        ctypes.PyDLL(None).usleep(int(hold_s * 1e6))  # the GIL held
+role = os.environ.get("TEST_HANG_ROLE")
+if os.environ.get("TEST_HANG_HOLD_S") and os.environ.get("TEST_HANG_AT") == "destroy_node":
+    if sys.argv[1:2] == [role]:  # (a process started with its role: the first destroy_node hangs)
+        import rclpy.node
+        destroy = rclpy.node.Node.destroy_node
+        done = []
+        def destroy_node(self):
+            if not done:
+                done.append(1)
+                hang()
+            return destroy(self)
+        rclpy.node.Node.destroy_node = destroy_node
+elif os.environ.get("TEST_HANG_HOLD_S"):
     later = faulthandler.dump_traceback_later
     def dump_traceback_later(timeout, *args, **kwargs):
         later(timeout, *args, **kwargs)
         # the roles as the node's process has them by now (a node forked by the node host too)
-        if sys.argv[1:2] == [os.environ.get("TEST_HANG_ROLE")]:
-            ctypes.PyDLL(None).usleep(int(float(os.environ["TEST_HANG_HOLD_S"]) * 1e6))  # the GIL held
+        if sys.argv[1:2] == [role]:
+            hang()
     faulthandler.dump_traceback_later = dump_traceback_later
 """
 
@@ -123,7 +143,9 @@ if os.environ.get("TEST_HANG_HOLD_S"):
 HUNG_AFTER_ITS_RUN = r"{role} \(pid \d+\) ended its run with exit code 0, then hung in the middleware's teardown"
 
 
-def _launch_with_a_hang(tmp_path, role: str, *args: str) -> tuple[subprocess.CompletedProcess, float]:
+def _with_a_hang(tmp_path, role: str, command: list[str], releases_gil: bool = False, at: str = "guards"):
+    """``tractor-sim COMMAND`` with the process whose first argument is ``role`` hanging for 60 s
+    once its teardown guards are armed: (the finished process, its wall time [s])."""
     hook = tmp_path / "hook"
     hook.mkdir()
     (hook / "sitecustomize.py").write_text(HANG_AFTER_THE_RUN)
@@ -134,10 +156,12 @@ def _launch_with_a_hang(tmp_path, role: str, *args: str) -> tuple[subprocess.Com
         TEST_HANG_HOLD_S="60",
         ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
     )
+    if releases_gil:
+        env["TEST_HANG_RELEASES_GIL"] = "1"
+    env["TEST_HANG_AT"] = at
     t0 = time.monotonic()
     p = subprocess.run(
-        [sys.executable, "-m", "tractor_sim_ros.cli", "launch", os.path.join(CONFIG, "scenarios", "plough_1d.yaml")]
-        + ["--duration", "0.5", "--quiet", "--json", str(tmp_path / "run.json"), *args],
+        [sys.executable, "-m", "tractor_sim_ros.cli", *command],
         cwd=ROOT,
         env=env,
         capture_output=True,
@@ -145,6 +169,12 @@ def _launch_with_a_hang(tmp_path, role: str, *args: str) -> tuple[subprocess.Com
         timeout=180,
     )
     return p, time.monotonic() - t0
+
+
+def _launch_with_a_hang(tmp_path, role: str, *args: str) -> tuple[subprocess.CompletedProcess, float]:
+    scenario = os.path.join(CONFIG, "scenarios", "plough_1d.yaml")
+    launch = ["launch", scenario, "--duration", "0.5", "--quiet", "--json", str(tmp_path / "run.json"), *args]
+    return _with_a_hang(tmp_path, role, launch)
 
 
 def test_a_launch_whose_conductor_hangs_in_the_teardown_after_its_run_is_complete(tmp_path):
@@ -180,3 +210,29 @@ def test_a_launch_whose_recorder_hangs_in_the_teardown_after_closing_its_bag_is_
     assert (bag / "metadata.yaml").is_file()  # closed, not recovered
     series = bagio.read_series(str(bag))[0]
     assert len(series["t_s"]) == 51 and series["t_s"][-1] == pytest.approx(0.5), series["t_s"]  # t0 .. 0.50 s
+
+
+@pytest.mark.parametrize("releases_gil", [False, True], ids=["holds-the-gil", "releases-the-gil"])
+def test_a_playback_whose_teardown_hangs_ends_all_the_same(tmp_path, releases_gil):
+    """``tractor-sim play`` has played its bag (its summary printed), then its ``destroy_node``
+    hangs for a minute: without the guards (nodes.teardown) the process spins for ever at
+    100 % of a core in the real hang. Holding the GIL: every thread's stack after TEARDOWN_DUMP_S,
+    exit 1; releasing it: the watchdog's line after TEARDOWN_LIMIT_S and the playback's code, 0.
+    Both long before the hold would end."""
+    from tractor_sim_ros.cli import main
+
+    bag = tmp_path / "bag"
+    scenario = os.path.join(CONFIG, "scenarios", "plough_1d.yaml")
+    assert main(["run", scenario, "--duration", "0.2", "-q", "--bag", str(bag)]) == 0
+    play = ["play", str(bag), "--rate", "0", "--topics", "/tractor/engine/state"]  # (no tf2_msgs on PyPI)
+    p, wall_s = _with_a_hang(tmp_path, "play", play, releases_gil=releases_gil, at="destroy_node")
+    assert wall_s < 60.0, wall_s
+    # the summary, before the teardown
+    assert re.search(r"tractor-sim play: .*: published [1-9]\d* messages", p.stdout), p.stdout + p.stderr
+    if releases_gil:
+        assert p.returncode == 0, p.stderr
+        assert f"tractor-sim play: the middleware's teardown took over {TEARDOWN_LIMIT_S:g} s" in p.stderr, p.stderr
+        assert TEARDOWN_HANG_MARK not in p.stderr
+    else:
+        assert p.returncode == 1, p.stderr
+        assert TEARDOWN_HANG_MARK in p.stderr and "in _play" in p.stderr, p.stderr

@@ -155,7 +155,7 @@ def _hung_in_teardown(text: str) -> bool:
     """A node that said the refusal line and then hung deleting its DDS participant (the upstream
     hang nodes/executables.py's _close names with faulthandler's stack, also seen after finished
     runs: test_ros_launch_files.py)."""
-    from tractor_sim_ros.nodes.executables import TEARDOWN_HANG_MARK
+    from tractor_sim_ros.nodes.teardown import TEARDOWN_HANG_MARK
 
     refused = text.find(MARK)
     return refused >= 0 and TEARDOWN_HANG_MARK in text[refused:] and "in destroy_node" in text

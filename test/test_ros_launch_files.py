@@ -186,7 +186,7 @@ def test_the_harness_refuses_what_it_does_not_know(installed_prefix, tmp_path):
 
 def test_only_a_finished_node_hung_in_its_participants_deletion_may_be_sigkilled():
     """The one exception _ros2_launch makes, on logs shaped as the node writes them."""
-    from tractor_sim_ros.nodes.executables import TEARDOWN_HANG_MARK
+    from tractor_sim_ros.nodes.teardown import TEARDOWN_HANG_MARK
 
     stopped = "[INFO] [1.0] [tractor.body]: stopped after 300 ticks (exit code 0)\n"
     stack = (
@@ -208,7 +208,7 @@ def test_a_node_that_ended_otherwise_is_named_with_its_code_and_whole_log():
     """launch_harness.assert_every_node_ended_well, the check of every launch-file test: 0s pass,
     the one exception passes with a warning, and anything else fails naming the node, its code and
     its whole log (past the 240 characters pytest keeps of a dict's repr)."""
-    from tractor_sim_ros.nodes.executables import TEARDOWN_HANG_MARK
+    from tractor_sim_ros.nodes.teardown import TEARDOWN_HANG_MARK
 
     stopped = "[INFO] [1.0] [tractor.body]: stopped after 300 ticks (exit code 0)\n"
     stack = f'{TEARDOWN_HANG_MARK}\n  File "rclpy/node.py", line 1965 in destroy_node\n'

@@ -19,13 +19,10 @@ Exit codes: 0 done, 1 the run failed (the message names who), 2 bad parameters (
 
 from __future__ import annotations
 
-import datetime
-import faulthandler
 import json
 import os
 import signal
 import sys
-import threading
 import time
 from dataclasses import dataclass
 from typing import NoReturn
@@ -51,6 +48,7 @@ from .entry import (
     process_label,
     refused_at_start,
 )
+from .teardown import guarded_teardown
 
 #: Where a node process's start goes, in order (monotonic times in its statistics, the launcher's
 #: ``startup_phases_s``): the process started (a node forked by the separate layout's node host,
@@ -66,15 +64,6 @@ ACK_LIMIT_S = 1.0  # the last states and statuses reaching their readers, all wr
 #: a run refused on a busy domain: its status reaches its own nodes at once on loopback, and the
 #: readers its writers matched are mostly the other run's, which never acknowledge
 REFUSED_ACK_LIMIT_S = 0.2
-TEARDOWN_LIMIT_S = 3.0  # acks + destroying the nodes after the run: more is a middleware hang
-#: When a teardown that holds the GIL is still running, its stack goes to stderr and the process
-#: ends with exit 1 (faulthandler's own thread, which needs no GIL, calls ``_exit(1)``: no thread
-#: that could give the run's code can run). Before ``launch``'s SIGKILL: it sends SIGINT when the
-#: conductor exits, SIGTERM 5 s later, SIGKILL 5 s after that.
-TEARDOWN_DUMP_S = 6.0
-#: The first line of that stack, as faulthandler writes it.
-TEARDOWN_HANG_MARK = f"Timeout ({datetime.timedelta(seconds=TEARDOWN_DUMP_S)})!"
-
 USAGE = """usage: {prog} [ROLE ...] --ros-args -r __node:=ROLE [--params-file FILE.yaml] [-p NAME:=VALUE ...]
 
 Node(s) of a tractor lockstep run: {nodes}. The role is the node name: conductor, recorder, or a
@@ -293,8 +282,6 @@ def _actors(names, nodes, cfgs, loop, bus0, hosted) -> list:
 def _close(actors, nodes, prog: str, code: int, ack_limit_s: float = ACK_LIMIT_S, code_path: str = "") -> int:
     """Close every bag (readable whatever ended the run), let the last status go out, destroy;
     the run's code written to ``code_path`` (if given) before the middleware's teardown."""
-    import rclpy
-
     for a in actors:
         close = getattr(a, "close", None)
         if close is not None:
@@ -303,26 +290,23 @@ def _close(actors, nodes, prog: str, code: int, ack_limit_s: float = ACK_LIMIT_S
             except Exception as exc:
                 print(f"{prog}: error: closing the bag: {one_line(exc)}", file=sys.stderr)
                 code = max(code, EXIT_FAILED)
-    # From here on only the middleware works. Two guards, because the run's outcome is known:
-    # * a hang that releases the GIL: the Python watchdog exits with the run's code;
-    # * a hang that holds it cannot be ended from Python with a chosen code: faulthandler's own C
-    #   thread writes every thread's stack to stderr, so the node's log names where it hung, and
-    #   ends the process (exit 1). Measured under load about once in 30 launches of nine
-    #   processes: the last node's destroy_node -> rmw's destroy_participant -> Fast DDS 2.14.5's
-    #   DomainParticipant::set_listener(nullptr), which busy-waits for a discovery callback of
-    #   another thread to end, and that callback (a remote writer's removal) waits for a mutex in
-    #   onWriterDiscovery (gdb of a hung node: the main thread at 100 % of a core for the 90 s it
-    #   was given). Without the exit it spins until SIGKILLed, for ever under `ros2 run`.
+    # From here on only the middleware works, under the guards of nodes.teardown (the run's
+    # outcome is known: a hang ends the process, with this code where the GIL is free)
     if code_path:
         try:
             with open(code_path, "w", encoding="utf-8") as fh:
                 fh.write(f"{code}\n")
         except OSError:
             pass  # the launcher then takes the process's exit code as it is
-    faulthandler.dump_traceback_later(TEARDOWN_DUMP_S, exit=True)
-    watchdog = threading.Timer(TEARDOWN_LIMIT_S, _exit_after_hung_teardown, (prog, code))
-    watchdog.daemon = True
-    watchdog.start()
+    with guarded_teardown(prog, code):
+        _destroy(actors, nodes, ack_limit_s)
+    return code
+
+
+def _destroy(actors, nodes, ack_limit_s: float) -> None:
+    """The last states and statuses acknowledged (up to ``ack_limit_s`` for all), the nodes
+    destroyed, rclpy shut down."""
+    import rclpy
     from rclpy.duration import Duration
 
     acked_by = time.monotonic() + ack_limit_s
@@ -339,18 +323,6 @@ def _close(actors, nodes, prog: str, code: int, ack_limit_s: float = ACK_LIMIT_S
     for node in nodes:
         node.destroy_node()
     rclpy.try_shutdown()
-    watchdog.cancel()
-    faulthandler.cancel_dump_traceback_later()
-    return code
-
-
-def _exit_after_hung_teardown(prog: str, code: int) -> None:
-    print(
-        f"{prog}: the middleware's teardown took over {TEARDOWN_LIMIT_S:g} s; exiting with the run's code {code}",
-        file=sys.stderr,
-        flush=True,
-    )
-    os._exit(code)
 
 
 def light_type_support_import() -> bool:

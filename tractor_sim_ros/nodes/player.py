@@ -20,7 +20,10 @@ recorded bag on its topics, with /clock, so a controller can be tested against r
   controller under test must run with the same settings.
 
 Exit codes: 0 played, 2 bad input (not a bag, damaged bag, unknown topic or type; one line),
-130/143 stopped by SIGINT/SIGTERM (node destroyed, rclpy shut down).
+130/143 stopped by SIGINT/SIGTERM (node destroyed, rclpy shut down). The summary line comes
+before the middleware's teardown, which runs under nodes.teardown's guards: should Fast DDS hang
+deleting the participant, the process ends with its code after 3 s, or (a hang that holds the
+GIL) with exit 1 after 6 s and every thread's stack, where it would otherwise spin for ever.
 
 rclpy is imported inside :func:`cmd_play` only, so building the CLI parser needs no ROS.
 """
@@ -38,6 +41,8 @@ import time
 
 from ..cosim.errors import ConfigError
 from ..wire import CLOCK_TOPIC, NAMESPACE, NS_PER_S
+from .entry import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK
+from .teardown import guarded_teardown
 
 NODE_NAME, NODE_NAMESPACE = "player", NAMESPACE
 _LOCKSTEP_TOPIC = re.compile(r"^(/clock|/tractor/[^/]+/state)$")
@@ -312,17 +317,28 @@ def _play(reader, plan: _Plan, args, rate: float, signals: _Signals) -> int:
     except _Stopped as exc:
         code = 128 + exc.signum
         print(f"tractor-sim play: stopped by {exc}", file=sys.stderr)
+    except ConfigError:
+        code = EXIT_BAD_INPUT  # (raised on: the CLI says it in one line)
+        raise
+    except BaseException:
+        code = EXIT_FAILED
+        raise
     finally:
-        if node is not None:
-            for pub in publishers:  # reliable topics: let the subscribers have everything
-                if pub.qos_profile.reliability == ReliabilityPolicy.RELIABLE and not signals.received:
-                    try:
-                        pub.wait_for_all_acked(Duration(seconds=_ACK_TIMEOUT_S))
-                    except Exception:
-                        pass
-            node.destroy_node()
-        context.try_shutdown()
-    print(stats.summary(args.bag, len(plan.classes)))
+        # the playback is over and its code known: the middleware's teardown under the guards of
+        # nodes.teardown (Fast DDS can hang deleting the participant: the process would spin for
+        # ever); the summary of a playback goes out first, so a guard's exit does not lose it
+        if code in (EXIT_OK, 128 + signal.SIGINT, 128 + signal.SIGTERM):
+            print(stats.summary(args.bag, len(plan.classes)), flush=True)
+        with guarded_teardown("tractor-sim play", code):
+            if node is not None:
+                for pub in publishers:  # reliable topics: let the subscribers have everything
+                    if pub.qos_profile.reliability == ReliabilityPolicy.RELIABLE and not signals.received:
+                        try:
+                            pub.wait_for_all_acked(Duration(seconds=_ACK_TIMEOUT_S))
+                        except Exception:
+                            pass
+                node.destroy_node()
+            context.try_shutdown()
     return code
 
 
