@@ -1,9 +1,11 @@
-"""The node executable's teardown guards (tractor_sim_ros/nodes/executables.py, ``_close``), with
-the middleware's hang made on purpose: a composed run of every node whose first ``destroy_node``
-blocks, once releasing the GIL (the Python watchdog ends the process with the run's code) and
-once holding it (only faulthandler's C thread can act: it writes every thread's stack and ends
-the process with exit 1). The hang
-stands in for Fast DDS 2.14.5's, caught with gdb on 2026-12-22 in a launch of nine processes."""
+"""The teardown guards (tractor_sim_ros/nodes/teardown.py, used by the node executable's
+``_close`` and by ``tractor-sim play``), with the middleware's hang made on purpose: a composed
+run of every node whose first ``destroy_node`` blocks, once releasing the GIL (the Python
+watchdog ends the process with the run's code) and once holding it (only faulthandler's C thread
+can act: it writes every thread's stack and ends the process with exit 1); the same for a
+playback; and the launcher's reading of a conductor or a recorder that hung so after a run that
+ended well (it wrote its run's code first). The hang stands in for Fast DDS 2.14.5's, caught with
+gdb on 2026-12-22 in a launch of nine processes."""
 
 import json
 import os
