@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import faulthandler
 import math
 import os
 import sys
@@ -317,10 +318,14 @@ def main(argv=None) -> int:
         state_pub.wait_for_all_acked(Duration(seconds=1.0))
     except (KeyboardInterrupt, Exception):
         pass
+    if run["error"]:
+        print(f"fuel_optimal_tcu: the run failed: {run['error']}", file=sys.stderr, flush=True)
+    # Fast DDS 2.14.5 (the PyPI rmw) can hang deleting the participant, holding the GIL: then
+    # faulthandler's own thread writes every thread's stack and ends the process (exit 1) rather
+    # than let it spin for ever (docs/how-to/ros.md, "Ending your node")
+    faulthandler.dump_traceback_later(6.0, exit=True)
     node.destroy_node()
     rclpy.try_shutdown()
-    if run["error"]:
-        print(f"fuel_optimal_tcu: the run failed: {run['error']}", file=sys.stderr)
     return 1 if run["error"] else 0
 
 

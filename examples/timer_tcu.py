@@ -17,6 +17,7 @@ Exits when the run's status says ``done`` (or ``error``).
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import os
 import sys
 
@@ -115,6 +116,10 @@ def main(argv=None) -> int:
         f"timer_tcu: {node.commands} commands" + (f"; the run failed: {node.error}" if node.error else ""),
         file=sys.stderr,
     )
+    # Fast DDS 2.14.5 (the PyPI rmw) can hang deleting the participant, holding the GIL: then
+    # faulthandler's own thread writes every thread's stack and ends the process (exit 1) rather
+    # than let it spin for ever (docs/how-to/ros.md, "Ending your node")
+    faulthandler.dump_traceback_later(6.0, exit=True)
     node.destroy_node()
     rclpy.try_shutdown()
     return 1 if node.error else 0

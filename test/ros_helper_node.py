@@ -17,6 +17,7 @@ import rclpy
 from rclpy.node import Node
 
 from tractor_sim_ros.nodes.client import NS, LockstepClient
+from tractor_sim_ros.nodes.teardown import guarded_teardown
 
 
 def main() -> int:
@@ -76,12 +77,15 @@ def main() -> int:
         client.close()
     except Exception:  # SIGINT: rclpy shuts the context down
         error = ""
-    try:
-        node.destroy_node()
-    except Exception:
-        pass
-    rclpy.try_shutdown()
-    print(error or "done", file=sys.stderr)
+    print(error or "done", file=sys.stderr, flush=True)
+    # as a user's node should end (docs/how-to/ros.md): Fast DDS 2.14.5 can hang deleting the
+    # participant; under the guards the process ends all the same (nodes.teardown)
+    with guarded_teardown(f"ros_helper_node {mode}", 0):
+        try:
+            node.destroy_node()
+        except Exception:
+            pass
+        rclpy.try_shutdown()
     return 0
 
 
