@@ -309,6 +309,41 @@ def lower_priority_unless_ros(ros: bool) -> bool:
     return False
 
 
+#: On a machine with one usable core (``taskset -c 0 make test``), a test marked ``paced`` (a run
+#: at RTF 1 whose assertions need the plant to keep the wall clock) runs while no other ROS test
+#: of the session does: it takes this lock exclusively, every other ROS test shared, for its
+#: setup, call and teardown. Measured: a hold-mode plant at RTF 1 beside an external TCU kept
+#: 3 ms of tick lateness alone on the core, 20 ms beside two CPU-bound loops, and lost 0.3-0.8 s
+#: beside a loop of other launches (3 runs of 8 under their load failed
+#: test_ros_hold_failure's timeout stretch; one `taskset -c 0 make test` of 2026-12-25 too): each
+#: publish to the TCU's process wakes its listener thread (a semaphore post), which takes the one
+#: core at once, and the plant's thread then waits its turn behind every runnable start-up of the
+#: other launches (py-spy: the publish time in sem_post). Only an order: no assertion changes, and
+#: with two cores or more nothing is locked.
+PACED_LOCK_FILE = f"tractor_sim_ros_test_paced_{_base}.lock"
+
+
+def _usable_cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    lock = None
+    if _worker and _usable_cores() == 1 and item.get_closest_marker("ros") is not None:
+        import fcntl
+        import tempfile
+
+        lock = open(os.path.join(tempfile.gettempdir(), PACED_LOCK_FILE), "w")
+        paced = item.get_closest_marker("paced") is not None
+        fcntl.flock(lock, fcntl.LOCK_EX if paced else fcntl.LOCK_SH)
+    try:
+        yield
+    finally:
+        if lock is not None:
+            lock.close()  # (releases the lock)
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_runtest_setup(item):
     # before the test's fixtures (a shared launch, a module's run): its group's ROS domain (a ROS

@@ -41,6 +41,7 @@ def assert_paced(res: dict, duration_s: float) -> None:
     assert res["tick_lateness_max_s"] >= duration_s * (1.0 / rtf - 1.0) - 0.05, (rtf, res["tick_lateness_max_s"])
 
 
+@pytest.mark.paced  # assert_paced: the plant keeps the wall clock
 def test_the_timer_driven_tcu_drives_the_plough_cycle_in_real_time(procs, tmp_path):
     duration = 5.0  # the pull starts at 10 s: the TCU's speed control from the start (the full cycle: bench_hold.py)
     tcu = procs.start([PY, TIMER_TCU, "--params", os.path.join(CONFIG, "tractor_t7.yaml")])
@@ -135,6 +136,7 @@ def test_the_timer_driven_tcu_drives_the_plough_cycle_in_real_time(procs, tmp_pa
     assert res["fuel_l_per_h"] == pytest.approx(builtin["fuel_l_per_h"], rel=0.01)
 
 
+@pytest.mark.paced  # hold: assert_paced
 @pytest.mark.parametrize("policy", ["hold", "strict"])
 def test_a_controller_sleeping_50_ms_per_command(procs, tmp_path, policy):
     scenario = _scenario(tmp_path, tcu="external")

@@ -75,6 +75,7 @@ def _stop(p):
             p.wait(timeout=10)
 
 
+@pytest.mark.paced  # the held stretch is the timeout's worth only where the plant keeps the wall clock
 def test_a_killed_hold_mode_controller_is_named_with_its_last_command_and_the_held_stretch(tmp_path):
     tcu = _start([PY, TIMER_TCU, "--params", os.path.join(CONFIG, "tractor_t7.yaml")])
     res_path = tmp_path / "r.json"
