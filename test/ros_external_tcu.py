@@ -17,6 +17,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from tractor_sim_ros.cosim.start import start
+from tractor_sim_ros.nodes.teardown import guarded_teardown
 from tractor_sim_ros.tractor import load_scenario
 
 NS = 1_000_000_000
@@ -98,11 +99,14 @@ def main() -> int:
         pass
     else:
         time.sleep(0.5)
-    try:
-        node.destroy_node()
-    except Exception:
-        pass
-    rclpy.try_shutdown()
+    # Fast DDS 2.14.5 can hang deleting the participant (docs/how-to/ros.md, "Ending your node"),
+    # and the tests wait for this process's end
+    with guarded_teardown("ros_external_tcu", 0):
+        try:
+            node.destroy_node()
+        except Exception:
+            pass
+        rclpy.try_shutdown()
     return 0
 
 

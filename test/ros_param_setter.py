@@ -20,6 +20,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
+from tractor_sim_ros.nodes.teardown import guarded_teardown
+
 
 def _value(v):
     if isinstance(v, str):
@@ -73,8 +75,11 @@ def main() -> int:
         rclpy.spin_once(node, timeout_sec=0.01)
     out["ticks"] = ticks
     print(json.dumps(out), flush=True)
-    node.destroy_node()
-    rclpy.try_shutdown()
+    # its answer is out: Fast DDS 2.14.5 can hang deleting the participant (docs/how-to/ros.md,
+    # "Ending your node"), and the test waits for this process's end
+    with guarded_teardown("ros_param_setter", 0):
+        node.destroy_node()
+        rclpy.try_shutdown()
     return 0
 
 
