@@ -1278,7 +1278,7 @@ class Launcher:
         return results
 
     def _conductor_done(self, rc: int, tmp: str, pids: dict, started: bool) -> LaunchResult:
-        if rc == EXIT_FAILED and self._hung_after_its_run(self.children[0], "conductor", rc, tmp, "the run is"):
+        if self._hung_after_its_run(self.children[0], "conductor", rc, tmp, "the run is"):
             rc = EXIT_OK
         if rc != 0:
             code = EXIT_BAD_INPUT if rc == EXIT_BAD_INPUT else EXIT_FAILED

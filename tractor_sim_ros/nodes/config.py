@@ -32,7 +32,8 @@ PACKAGE = "tractor_sim_ros"
 T0_FILE = "t0"  # the conductor writes it into stats_dir when it publishes t0 (the launcher watches for it)
 #: A process writes ``<its roles joined by "-">`` + this into stats_dir: the exit code its run
 #: ended with, before the middleware's teardown (where a teardown hang ends the process with
-#: faulthandler's exit 1, the launcher reads the conductor's own code there: nodes.executables)
+#: faulthandler's exit 1, the launcher reads the conductor's and a recorder's own code there:
+#: nodes.teardown, launcher.Launcher._hung_after_its_run)
 RUN_CODE_SUFFIX = ".code"
 DEADLINE_POLICIES = ("strict", "hold")
 RECORDER_HOSTS = ("conductor", "own")
